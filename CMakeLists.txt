@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.16)
+project(coagflow VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(COAGFLOW_SINGLE_PRECISION "Use float for particle and fluid state" OFF)
+option(COAGFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(COAGFLOW_BUILD_PERF "Build the Google Benchmark suite" ON)
+option(COAGFLOW_FORCE_SERIAL "Run every kernel on Kokkos::Serial" OFF)
+option(COAGFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+# Kokkos: users with their own pass -DKokkos_ROOT=...; scripts/setup.sh
+# builds one into ~/.cache/coagflow/kokkos-openmp.
+list(APPEND CMAKE_PREFIX_PATH "$ENV{HOME}/.cache/coagflow/kokkos-openmp")
+find_package(Kokkos 3.4 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_path(TOMLPLUSPLUS_INCLUDE toml++/toml.h REQUIRED)
+find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
+
+if(COAGFLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE COAGFLOW_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT COAGFLOW_GIT_REV)
+  set(COAGFLOW_GIT_REV "unknown")
+endif()
+
+# Header-mostly library: the physics (kernels/), state (core/), fluid (fluid/).
+file(GLOB COAGFLOW_LIB_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/kernels/*.cpp
+     ${CMAKE_SOURCE_DIR}/fluid/*.cpp ${CMAKE_SOURCE_DIR}/drivers/*.cpp)
+list(FILTER COAGFLOW_LIB_SOURCES EXCLUDE REGEX ".*/drivers/main\\.cpp$")
+add_library(coagflow_lib STATIC ${COAGFLOW_LIB_SOURCES})
+target_include_directories(coagflow_lib PUBLIC ${CMAKE_SOURCE_DIR} ${TOMLPLUSPLUS_INCLUDE} ${CLI11_INCLUDE}
+                                               ${HDF5_INCLUDE_DIRS})
+target_link_libraries(coagflow_lib PUBLIC Kokkos::kokkos Eigen3::Eigen ${HDF5_C_LIBRARIES} fmt::fmt
+                                          nlohmann_json::nlohmann_json)
+target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_VERSION="${PROJECT_VERSION}"
+                                               COAGFLOW_GIT_REV="${COAGFLOW_GIT_REV}")
+if(COAGFLOW_SINGLE_PRECISION)
+  target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_SINGLE_PRECISION)
+endif()
+if(COAGFLOW_FORCE_SERIAL)
+  target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_FORCE_SERIAL)
+endif()
+
+if(EXISTS ${CMAKE_SOURCE_DIR}/drivers/main.cpp)
+  add_executable(coagflow drivers/main.cpp)
+  target_link_libraries(coagflow PRIVATE coagflow_lib)
+endif()
+
+if(COAGFLOW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(COAGFLOW_BUILD_PERF AND EXISTS ${CMAKE_SOURCE_DIR}/perf/CMakeLists.txt)
+  add_subdirectory(perf)
+endif()

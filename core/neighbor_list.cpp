@@ -1,0 +1,136 @@
+#include "core/neighbor_list.hpp"
+
+#include <cmath>
+
+#include "core/vec3.hpp"
+
+namespace coagflow {
+
+NeighborList::NeighborList(int n_, Real cutoff_, Real skin_, Box box_)
+    : n(n_), cutoff(cutoff_), skin(skin_), box(box_) {
+  const Real reach = cutoff + skin;
+  nc_xz_ = std::max(1, static_cast<int>(std::floor(box.L / reach)));
+  nc_y_ = nc_xz_;
+  offsets = Kokkos::View<int*, MemSpace>("coagflow::nl_offsets", n + 1);
+  x_at_build_ = VecView("coagflow::nl_x_at_build", n);
+  cell_of_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_of", n);
+  const int ncell = nc_xz_ * nc_y_ * nc_xz_;
+  cell_start_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_start", ncell + 1);
+  cell_count_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_count", ncell);
+  cell_particles_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_particles", n);
+}
+
+void NeighborList::build(const Particles& P) {
+  const int np = n, ncx = nc_xz_, ncy = nc_y_;
+  const Real L = box.L, reach = cutoff + skin, reach2 = reach * reach;
+  const Real cell_x = L / ncx, cell_y = L / ncy;
+  auto x = P.x;
+  auto cell_of = cell_of_, cell_start = cell_start_, cell_count = cell_count_, cell_particles = cell_particles_;
+  const int ncell = ncx * ncy * ncx;
+  Kokkos::deep_copy(cell_count, 0);
+
+  // 1. Bin particles (counting sort by cell).
+  Kokkos::parallel_for(
+      "coagflow::nl_bin", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i) {
+        int cx = static_cast<int>(x(i, 0) / cell_x), cy = static_cast<int>(x(i, 1) / cell_y),
+            cz = static_cast<int>(x(i, 2) / cell_x);
+        cx = cx < 0 ? 0 : (cx >= ncx ? ncx - 1 : cx);
+        cy = cy < 0 ? 0 : (cy >= ncy ? ncy - 1 : cy);
+        cz = cz < 0 ? 0 : (cz >= ncx ? ncx - 1 : cz);
+        const int c = (cx * ncy + cy) * ncx + cz;
+        cell_of(i) = c;
+        Kokkos::atomic_add(&cell_count(c), 1);
+      });
+  Kokkos::parallel_scan(
+      "coagflow::nl_cell_scan", Kokkos::RangePolicy<ExecSpace>(0, ncell),
+      KOKKOS_LAMBDA(int c, int& sum, bool final) {
+        if (final) cell_start(c) = sum;
+        sum += cell_count(c);
+        if (final && c == ncell - 1) cell_start(ncell) = sum;
+      });
+  Kokkos::deep_copy(cell_count, 0);
+  Kokkos::parallel_for(
+      "coagflow::nl_fill_cells", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i) {
+        const int c = cell_of(i);
+        const int slot = Kokkos::atomic_fetch_add(&cell_count(c), 1);
+        cell_particles(cell_start(c) + slot) = i;
+      });
+
+  // 2. Visit the 27 neighbouring cells (all cells along an axis with fewer
+  //    than 3), first to count, then to fill. Walls: no wrap in y.
+  const Box bx = box;
+  auto visit = [=] KOKKOS_FUNCTION(int i, int* out, int cap) -> int {
+    const int c = cell_of(i);
+    const int cx = c / (ncy * ncx), cy = (c / ncx) % ncy, cz = c % ncx;
+    const int x0 = ncx >= 3 ? cx - 1 : 0, x1 = ncx >= 3 ? cx + 1 : ncx - 1;
+    const int y0 = cy > 0 ? cy - 1 : 0, y1 = cy < ncy - 1 ? cy + 1 : ncy - 1;
+    int count = 0;
+    for (int a = x0; a <= x1; ++a)
+      for (int b = y0; b <= y1; ++b)
+        for (int d = x0 - cx + cz; d <= x1 - cx + cz; ++d) {
+          const int ca = (a % ncx + ncx) % ncx, cd = (d % ncx + ncx) % ncx;
+          const int cc = (ca * ncy + b) * ncx + cd;
+          for (int s = cell_start(cc); s < cell_start(cc + 1); ++s) {
+            const int j = cell_particles(s);
+            if (j == i) continue;
+            const Real dx = bx.wrap_delta(x(j, 0) - x(i, 0)), dy = x(j, 1) - x(i, 1),
+                       dz = bx.wrap_delta(x(j, 2) - x(i, 2));
+            if (dx * dx + dy * dy + dz * dz < reach2) {
+              if (out && count < cap) out[count] = j;
+              ++count;
+            }
+          }
+        }
+    return count;
+  };
+  auto offsets_ = offsets;
+  Kokkos::parallel_scan(
+      "coagflow::nl_count", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i, int& sum, bool final) {
+        const int cnt = visit(i, nullptr, 0);
+        if (final) offsets_(i) = sum;
+        sum += cnt;
+        if (final && i == np - 1) offsets_(np) = sum;
+      });
+  int total = 0;
+  if (np > 0) Kokkos::deep_copy(total, Kokkos::subview(offsets, np));
+  total_ = total;
+  if (static_cast<int>(neighbors.extent(0)) < total)
+    neighbors = Kokkos::View<int*, MemSpace>("coagflow::nl_neighbors", static_cast<size_t>(total * 1.2) + 16);
+  auto nbr = neighbors;
+  Kokkos::parallel_for(
+      "coagflow::nl_fill", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i) {
+        const int begin = offsets_(i), end = offsets_(i + 1);
+        visit(i, &nbr(begin), end - begin);
+        // Insertion sort of the row: deterministic summation order.
+        for (int a = begin + 1; a < end; ++a) {
+          const int key = nbr(a);
+          int b = a - 1;
+          while (b >= begin && nbr(b) > key) {
+            nbr(b + 1) = nbr(b);
+            --b;
+          }
+          nbr(b + 1) = key;
+        }
+      });
+  Kokkos::deep_copy(x_at_build_, P.x);
+  ++builds;
+}
+
+bool NeighborList::needs_rebuild(const Particles& P) const {
+  const Real half2 = Real(0.25) * skin * skin;
+  auto x = P.x;
+  auto x0 = x_at_build_;
+  const Box bx = box;
+  int moved = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::nl_check", Kokkos::RangePolicy<ExecSpace>(0, n),
+      KOKKOS_LAMBDA(int i, int& m) {
+        const Real dx = bx.wrap_delta(x(i, 0) - x0(i, 0)), dy = x(i, 1) - x0(i, 1),
+                   dz = bx.wrap_delta(x(i, 2) - x0(i, 2));
+        if (dx * dx + dy * dy + dz * dz > half2) m = 1;
+      },
+      Kokkos::Max<int>(moved));
+  return moved != 0;
+}
+
+}  // namespace coagflow

@@ -1,0 +1,82 @@
+#pragma once
+// One particle time step: neighbour list upkeep, forces, and the velocity
+// and position update, with either
+//  - "implicit": drag, fluid torque and normal lubrication implicit (PCG on
+//    the resistance system), everything else explicit; semi-implicit Euler
+//    (v^{n+1} from forces at x^n, then x^{n+1} = x^n + dt v^{n+1}); or
+//  - "explicit": velocity Verlet with every force explicit.
+// Also the stability guard, which every step checks for NaN/Inf, overlaps
+// beyond a bound, particles through a wall and runaway speeds.
+#include <string>
+
+#include "core/contacts.hpp"
+#include "core/neighbor_list.hpp"
+#include "core/particles.hpp"
+#include "kernels/drag_forces.hpp"
+#include "kernels/implicit_hydrodynamics.hpp"
+#include "kernels/interaction_params.hpp"
+#include "kernels/pair_forces.hpp"
+#include "kernels/wall_forces.hpp"
+
+namespace coagflow {
+
+enum class Integrator { Implicit, Explicit };
+
+struct StepperOptions {
+  Integrator integrator = Integrator::Implicit;
+  Real dt = 1e-10;
+  Real skin = 0;              // m
+  int rebuild_every = 0;      // 0 = displacement-triggered
+  Real max_overlap = 0.05;    // guard: overlap / R
+  Real speed_limit = 10;      // guard: m/s
+  Real implicit_tolerance = 1e-10;
+  int implicit_iterations = 50;
+  bool drag = true;           // Stokes drag and fluid torque (off only in tests)
+};
+
+struct StepStats {
+  Real max_overlap_ratio = 0;
+  Real upper_wall_force_x = 0;  // x-force of the upper wall on the particles
+  int wall_contacts = 0;
+  int cg_iterations = 0;
+};
+
+// Thrown by the guard: what happened, at which step, which particle, what to change.
+struct InstabilityError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+Real neighbor_cutoff(const Particles& P, const InteractionParams& ip);
+
+class TimeStepper {
+ public:
+  TimeStepper(Particles& P, ContactStore& C, const InteractionParams& ip, StepperOptions opt);
+
+  // Advances one step of opt.dt; `flow` is the fluid seen by the particles.
+  StepStats step(const FlowAtParticles& flow);
+  // Throws InstabilityError if the state is not sane.
+  void check_stability(const StepStats& s) const;
+
+  long long steps() const { return step_; }
+  void set_steps(long long s) { step_ = s; }
+  const NeighborList& neighbors() const { return nl_; }
+  NeighborList& neighbors() { return nl_; }
+  const StepperOptions& options() const { return opt_; }
+  void rebuild_neighbors() { nl_.build(P_); }
+
+ private:
+  void compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, StepStats& st);
+
+  Particles& P_;
+  ContactStore& C_;
+  InteractionParams ip_;
+  StepperOptions opt_;
+  NeighborList nl_;
+  LubricationLinks links_;
+  WallLubrication wall_lub_;
+  ImplicitHydrodynamics implicit_;
+  long long step_ = 0;
+  bool have_forces_ = false;  // velocity Verlet keeps F(t) from the last step
+};
+
+}  // namespace coagflow

@@ -1,0 +1,36 @@
+#pragma once
+// One place for the execution/memory spaces, the floating-point type and the
+// View aliases. Everything else in coagflow uses these names.
+#include <Kokkos_Core.hpp>
+
+namespace coagflow {
+
+#ifdef COAGFLOW_FORCE_SERIAL
+using ExecSpace = Kokkos::Serial;   // the `serial` preset: same Kokkos, one thread
+#else
+using ExecSpace = Kokkos::DefaultExecutionSpace;
+#endif
+using MemSpace = ExecSpace::memory_space;
+using HostExec = Kokkos::DefaultHostExecutionSpace;
+
+#ifdef COAGFLOW_SINGLE_PRECISION
+using Real = float;
+inline constexpr const char* kPrecisionName = "float";
+#else
+using Real = double;
+inline constexpr const char* kPrecisionName = "double";
+#endif
+
+// Structure of arrays; the second index of a vector View is the x/y/z component.
+using VecView = Kokkos::View<Real* [3], Kokkos::LayoutRight, MemSpace>;
+using RealView = Kokkos::View<Real*, MemSpace>;
+using IntView = Kokkos::View<int*, MemSpace>;
+using Int2View = Kokkos::View<int**, Kokkos::LayoutRight, MemSpace>;
+using Real2View = Kokkos::View<Real**, Kokkos::LayoutRight, MemSpace>;
+using Vec2View = Kokkos::View<Real** [3], Kokkos::LayoutRight, MemSpace>;
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kBoltzmann = 1.380649e-23;   // J/K
+inline constexpr double kVacuumPermittivity = 8.8541878128e-12;  // F/m
+
+}  // namespace coagflow

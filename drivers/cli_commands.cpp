@@ -1,0 +1,128 @@
+#include "drivers/cli_commands.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "core/derived.hpp"
+#include "core/scene_io.hpp"
+#include "core/time_stepper.hpp"
+#include "core/types.hpp"
+#include "drivers/simulation.hpp"
+#include "drivers/sweep.hpp"
+#include "kernels/interaction_setup.hpp"
+
+namespace fs = std::filesystem;
+
+namespace coagflow {
+
+std::string version_text() {
+  std::ostringstream out;
+  out << "coagflow " << COAGFLOW_VERSION << " (git " << COAGFLOW_GIT_REV << ")\n"
+      << "Kokkos " << KOKKOS_VERSION / 10000 << "." << (KOKKOS_VERSION / 100) % 100 << "." << KOKKOS_VERSION % 100
+      << ", execution space " << ExecSpace::name() << ", backends:";
+#ifdef KOKKOS_ENABLE_SERIAL
+  out << " Serial";
+#endif
+#ifdef KOKKOS_ENABLE_OPENMP
+  out << " OpenMP";
+#endif
+#ifdef KOKKOS_ENABLE_CUDA
+  out << " CUDA";
+#endif
+  out << "\nprecision " << kPrecisionName << "\n";
+  return out.str();
+}
+
+int command_check(const std::string& scene_path, const std::vector<std::string>& overrides) {
+  try {
+    const Scene s = load_scene(scene_path, overrides);
+    const DerivedScales d = derive_scales(s);
+    std::printf("%s: valid scene\n%s", scene_path.c_str(), format_scales(d).c_str());
+    const InteractionParams ip = make_interaction_params(s, box_length(s), s.particles.radius);
+    std::printf("interaction cut-offs:\n"
+                "  DLVO join gap h0 (pair)            %.4g m\n"
+                "  DLVO cut-off gap (pair)             %.4g m  (centre distance %.3f Rp)\n"
+                "  hydration cut-off gap (walls)       %.4g m\n"
+                "  pair reach (DLVO, lubrication, dC)  %.4g m\n"
+                "  neighbour skin                      %.4g m\n"
+                "  neighbour list radius               %.4g m  (%.3f Rp)\n",
+                ip.pair.h0, ip.pair.dlvo_cutoff_gap, 2 + ip.pair.dlvo_cutoff_gap / s.particles.radius,
+                ip.wall.hydration_cutoff_gap, ip.pair_reach_gap, s.time.skin * s.particles.radius,
+                2 * s.particles.radius + ip.pair_reach_gap + s.time.skin * s.particles.radius,
+                2 + ip.pair_reach_gap / s.particles.radius + s.time.skin);
+    if (ip.wall.lower_adhesive)
+      std::printf("  DLVO join gap h0 (wall)             %.4g m\n  DLVO cut-off gap (wall)             %.4g m\n",
+                  ip.wall.h0, ip.wall.dlvo_cutoff_gap);
+    return 0;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 1;
+  }
+}
+
+static int run_simulation(const Scene& s, RunOptions opt) {
+  try {
+    Simulation sim(s, opt);
+    const int rc = sim.run();
+    if (rc == 0) std::printf("coagflow: run finished; results in %s\n", opt.run_dir.c_str());
+    return rc;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 2;
+  } catch (const InstabilityError& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 1;
+  }
+}
+
+int command_run(const std::string& scene_path, std::string run_dir, const std::vector<std::string>& overrides,
+                bool force) {
+  Scene s;
+  try {
+    s = load_scene(scene_path, overrides);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 2;
+  }
+  if (run_dir.empty()) run_dir = fs::path(scene_path).stem().string() + ".run";
+  RunOptions opt;
+  opt.run_dir = run_dir;
+  opt.force = force;
+  return run_simulation(s, opt);
+}
+
+int command_resume(const std::string& run_dir) {
+  const std::string scene_path = run_dir + "/scene.toml";
+  if (!fs::exists(run_dir + "/checkpoint.h5")) {
+    std::fprintf(stderr, "coagflow: %s/checkpoint.h5 not found: nothing to resume\n", run_dir.c_str());
+    return 2;
+  }
+  Scene s;
+  try {
+    s = load_scene(scene_path);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 2;
+  }
+  RunOptions opt;
+  opt.run_dir = run_dir;
+  opt.resume = true;
+  return run_simulation(s, opt);
+}
+
+int command_sweep(const std::string& sweep_path, std::string out_dir, bool force) {
+  return run_sweep(sweep_path, out_dir, force);
+}
+
+}  // namespace coagflow

@@ -1,0 +1,64 @@
+// The coagflow command line (names fixed by INTERFACE.md):
+//   coagflow run SCENE.toml [-o RUN_DIR] [--set section.key=value ...] [--force]
+//   coagflow check SCENE.toml [--set ...]
+//   coagflow resume RUN_DIR
+//   coagflow sweep SWEEP.toml [-o DIR]
+//   coagflow --version
+// Exit codes: 0 ok, 2 bad scene or arguments, 3 stopped by the stability guard, 1 anything else.
+#include <CLI/CLI.hpp>
+#include <Kokkos_Core.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "core/derived.hpp"
+#include "core/scene_io.hpp"
+#include "core/types.hpp"
+#include "drivers/cli_commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"coagflow: coagulation and fouling of colloidal dispersions in shear flow (DEM + fluid)"};
+  app.require_subcommand(0, 1);
+  bool show_version = false;
+  app.add_flag("--version", show_version, "print version, git revision, Kokkos backends and precision");
+
+  std::string scene_path, run_dir, sweep_path;
+  std::vector<std::string> overrides;
+  bool force = false;
+  auto* run = app.add_subcommand("run", "run a scene into a run folder");
+  run->add_option("scene", scene_path, "scene file (TOML)")->required();
+  run->add_option("-o,--output", run_dir, "run folder (default: the scene's name + .run)");
+  run->add_option("--set", overrides, "override a scene key: section.key=value");
+  run->add_flag("--force", force, "overwrite an existing run folder");
+  auto* check = app.add_subcommand("check", "validate a scene and print its derived scales");
+  check->add_option("scene", scene_path, "scene file (TOML)")->required();
+  check->add_option("--set", overrides, "override a scene key: section.key=value");
+  auto* resume = app.add_subcommand("resume", "continue a run from its checkpoint.h5");
+  resume->add_option("run_dir", run_dir, "run folder")->required();
+  auto* sweep = app.add_subcommand("sweep", "run a base scene over a list or grid of parameter values");
+  sweep->add_option("sweep", sweep_path, "sweep file (TOML)")->required();
+  sweep->add_option("-o,--output", run_dir, "folder for the run folders and the combined table");
+  sweep->add_flag("--force", force, "rerun finished points");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  if (show_version) {
+    Kokkos::ScopeGuard kokkos(argc, argv);
+    std::printf("%s", coagflow::version_text().c_str());
+    return 0;
+  }
+  if (app.get_subcommands().empty()) {
+    std::cerr << app.help();
+    return 2;
+  }
+  Kokkos::ScopeGuard kokkos(argc, argv);
+  if (check->parsed()) return coagflow::command_check(scene_path, overrides);
+  if (run->parsed()) return coagflow::command_run(scene_path, run_dir, overrides, force);
+  if (resume->parsed()) return coagflow::command_resume(run_dir);
+  if (sweep->parsed()) return coagflow::command_sweep(sweep_path, run_dir, force);
+  return 2;
+}

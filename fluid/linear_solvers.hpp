@@ -1,0 +1,139 @@
+#pragma once
+// Jacobi-preconditioned conjugate gradients, written once for every SPD
+// system of the fluid (the three viscous Helmholtz systems and the pressure
+// Poisson equation). Matrix-free: an Operator supplies
+//   void apply(const RealView& in, const RealView& out) const;   // out = A in
+//   RealView inverse_diagonal;                                    // 1 / diag(A)
+// Reductions accumulate in double so that a float build still converges to
+// the tolerance float allows.
+#include <algorithm>
+#include <cmath>
+
+#include "core/types.hpp"
+
+namespace coagflow::fluid {
+
+struct SolverSettings {
+  double rel_tol = 1e-10;  // stop when |r| <= rel_tol |b| ...
+  double abs_tol = 0.0;    // ... or |r| <= abs_tol
+  int max_iterations = 5000;
+};
+
+struct SolveStats {
+  int iterations = 0;
+  double rhs_norm = 0;
+  double residual_norm = 0;
+  bool converged = true;
+};
+
+struct CGWorkspace {
+  RealView r, z, p, Ap;
+  CGWorkspace() = default;
+  explicit CGWorkspace(int size)
+      : r("coagflow::fluid_cg_r", size),
+        z("coagflow::fluid_cg_z", size),
+        p("coagflow::fluid_cg_p", size),
+        Ap("coagflow::fluid_cg_Ap", size) {}
+};
+
+inline double dot(const RealView& a, const RealView& b) {
+  double s = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::fluid_cg_dot", Kokkos::RangePolicy<ExecSpace>(0, int(a.extent(0))),
+      KOKKOS_LAMBDA(int i, double& acc) { acc += double(a(i)) * double(b(i)); }, s);
+  return s;
+}
+
+inline double mean(const RealView& a) {
+  double s = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::fluid_mean", Kokkos::RangePolicy<ExecSpace>(0, int(a.extent(0))),
+      KOKKOS_LAMBDA(int i, double& acc) { acc += double(a(i)); }, s);
+  return s / double(a.extent(0));
+}
+
+inline void subtract_constant(const RealView& a, double c) {
+  const Real cr = Real(c);
+  Kokkos::parallel_for(
+      "coagflow::fluid_subtract_constant", Kokkos::RangePolicy<ExecSpace>(0, int(a.extent(0))),
+      KOKKOS_LAMBDA(int i) { a(i) -= cr; });
+}
+
+// Solves A x = b from the initial guess in x. With constant_null_space (the
+// periodic/Neumann pressure) b is first made mean-free (compatible) and the
+// returned x has zero mean.
+template <class Operator>
+SolveStats solve_pcg(const Operator& A, const RealView& x, const RealView& b, CGWorkspace& ws,
+                     const SolverSettings& settings, bool constant_null_space = false) {
+  SolveStats stats;
+  const int N = int(x.extent(0));
+  auto policy = Kokkos::RangePolicy<ExecSpace>(0, N);
+  if (constant_null_space) subtract_constant(b, mean(b));
+  stats.rhs_norm = std::sqrt(dot(b, b));
+  const double target = std::max(settings.rel_tol * stats.rhs_norm, settings.abs_tol);
+
+  RealView r = ws.r, z = ws.z, p = ws.p, Ap = ws.Ap;
+  RealView inv_diag = A.inverse_diagonal;
+  A.apply(x, Ap);
+  double rr = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::fluid_cg_residual", policy,
+      KOKKOS_LAMBDA(int i, double& acc) {
+        r(i) = b(i) - Ap(i);
+        acc += double(r(i)) * double(r(i));
+      },
+      rr);
+  stats.residual_norm = std::sqrt(rr);
+  if (stats.residual_norm <= target) {
+    if (constant_null_space) subtract_constant(x, mean(x));
+    return stats;
+  }
+  double rz = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::fluid_cg_precondition", policy,
+      KOKKOS_LAMBDA(int i, double& acc) {
+        z(i) = inv_diag(i) * r(i);
+        p(i) = z(i);
+        acc += double(r(i)) * double(z(i));
+      },
+      rz);
+
+  stats.converged = false;
+  for (int it = 1; it <= settings.max_iterations; ++it) {
+    A.apply(p, Ap);
+    const double pAp = dot(p, Ap);
+    if (!(pAp > 0)) break;  // exact solution reached (or lost definiteness)
+    const Real alpha = Real(rz / pAp);
+    rr = 0;
+    Kokkos::parallel_reduce(
+        "coagflow::fluid_cg_update", policy,
+        KOKKOS_LAMBDA(int i, double& acc) {
+          x(i) += alpha * p(i);
+          r(i) -= alpha * Ap(i);
+          acc += double(r(i)) * double(r(i));
+        },
+        rr);
+    stats.iterations = it;
+    stats.residual_norm = std::sqrt(rr);
+    if (stats.residual_norm <= target) {
+      stats.converged = true;
+      break;
+    }
+    double rz_new = 0;
+    Kokkos::parallel_reduce(
+        "coagflow::fluid_cg_precondition", policy,
+        KOKKOS_LAMBDA(int i, double& acc) {
+          z(i) = inv_diag(i) * r(i);
+          acc += double(r(i)) * double(z(i));
+        },
+        rz_new);
+    const Real beta = Real(rz_new / rz);
+    rz = rz_new;
+    Kokkos::parallel_for(
+        "coagflow::fluid_cg_direction", policy, KOKKOS_LAMBDA(int i) { p(i) = z(i) + beta * p(i); });
+  }
+  if (constant_null_space) subtract_constant(x, mean(x));
+  return stats;
+}
+
+}  // namespace coagflow::fluid

@@ -1,0 +1,102 @@
+#pragma once
+// Volume-averaged Navier-Stokes with two-way coupling (PHYSICS.md §4), on the
+// MAC grid of grid.hpp, in flux form:
+//   d(phi_v rho u)/dt + div(phi_v rho u u) = div(phi_v eta grad u) - phi_v grad p + f
+//   div(phi_v u) = -d phi_v / dt.
+// One step: explicit central advection (forward Euler; stable for box
+// Reynolds numbers rho U L / eta below ~200 at dt = 1/(100 G)), backward-Euler
+// viscous Helmholtz solve per component, incremental pressure projection with
+// the variable coefficient phi_v. All linear systems use solve_pcg.
+// Body and particle force densities are per unit total volume (N/m^3).
+#include <vector>
+
+#include "core/particles.hpp"
+#include "fluid/coupling.hpp"
+#include "fluid/linear_solvers.hpp"
+#include "fluid/mac_fields.hpp"
+
+namespace coagflow::fluid {
+
+struct FluidParams {
+  double viscosity;   // eta_f, Pa s
+  double density;     // rho_f, kg/m^3
+  double wall_speed;  // U = G L of the upper wall, m/s
+  double L;           // box edge, m
+  int n;              // cells per edge
+  double kernel_sigma_cells = 1.0;   // [choice] Gaussian sigma for phi', in dx
+  double kernel_cutoff_sigmas = 3.0; // [choice] truncation radius, in sigma
+  bool advection = true;             // off: Stokes + unsteady term only
+  SolverSettings viscous_solver{};   // relative 1e-10 by default
+  SolverSettings pressure_solver{};
+};
+
+// The whole fluid state as flat host vectors (checkpoints). Layouts as in
+// grid.hpp: u, w, p, phi: n^3; v: n (n+1) n.
+struct FluidState {
+  std::vector<double> u, v, w, p, phi, phi_prev;
+  bool volume_fraction_set = false;
+};
+
+struct FluidStepStats {
+  SolveStats viscous[3];
+  SolveStats pressure;
+};
+
+class FluidSolver {
+ public:
+  explicit FluidSolver(FluidParams p);
+
+  void set_linear_profile();  // u_x = U y / L, p = 0
+  void set_rest();            // u = 0, p = 0
+
+  // Two-way coupling inputs, once per fluid step before step().
+  void deposit_volume_fraction(const Particles& P);
+  void clear_particle_force();
+  void add_particle_reaction(const Particles& P, const VecView& drag_on_particles, Real weight);
+  void set_body_force(Real fx, Real fy, Real fz);
+
+  void step(double dt);
+
+  // Trilinear u and curl u at the particle centres.
+  void interpolate(const Particles& P, const VecView& u_out, const VecView& vorticity_out) const;
+
+  // x-force each wall exerts on the fluid, from the viscous flux of the last
+  // implicit solve (or of the current field before any step).
+  double top_wall_force_x() const { return top_force_; }
+  double bottom_wall_force_x() const { return bottom_force_; }
+  double max_divergence() const { return max_div_after_; }
+  double max_divergence_before_projection() const { return max_div_before_; }
+  const FluidStepStats& last_step_stats() const { return stats_; }
+
+  // Total x/y/z momentum of the fluid, sum phi_v rho u V_cell over the faces.
+  Vec3 fluid_momentum() const;
+
+  void cell_centre_fields(std::vector<double>& velocity, std::vector<double>& pressure,
+                          std::vector<double>& volume_fraction) const;
+  int cells() const { return grid_.n; }
+  double dx() const { return grid_.dx; }
+  const Grid& grid() const { return grid_; }
+  const FluidParams& params() const { return params_; }
+  const MacFields& fields() const { return f_; }
+
+  FluidState state() const;
+  void set_state(const FluidState& s);
+
+ private:
+  void update_wall_forces(const RealView& u);
+  StaggeredSampler sampler(const RealView& data, int component) const;
+
+  FluidParams params_;
+  Grid grid_;
+  MacFields f_;
+  Vec3 body_force_{};
+  bool volume_fraction_set_ = false;
+  double top_force_ = 0, bottom_force_ = 0, max_div_before_ = 0, max_div_after_ = 0;
+  FluidStepStats stats_;
+  // Work arrays, allocated once.
+  RealView rhs_[3], inv_diag_[3], inv_diag_p_, rhs_p_, dp_;
+  RealView vort_x_, vort_y_, vort_z_;
+  CGWorkspace ws_cells_, ws_yfaces_;
+};
+
+}  // namespace coagflow::fluid

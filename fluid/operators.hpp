@@ -1,0 +1,163 @@
+#pragma once
+// The two SPD stencils of the fluid step, matrix-free:
+//  - viscous Helmholtz per velocity component (backward Euler, flux form):
+//      (rho phi_v / dt) u - div(eta phi_v grad u)
+//    with no-slip walls half a cell beyond the tangential rows (ghost value
+//    2 u_wall - u) and v = 0 on the wall rows (identity rows);
+//  - variable-coefficient pressure Poisson  -div(phi_v grad p), Neumann at
+//    the walls, constant null space.
+// The stencil functions are shared by the operator, its diagonal, the
+// right-hand side (wall values) and the wall-force diagnostic.
+#include "fluid/linear_solvers.hpp"
+#include "fluid/mac_fields.hpp"
+
+namespace coagflow::fluid {
+
+// Row of the viscous operator: out = mass*u + sum_m c[m] (u - u_nb[m]);
+// nb[m] < 0 marks a wall of known value wall_value[m] (moved to the rhs).
+struct VelocityStencil {
+  bool fixed = false;  // wall row of v: identity
+  Real mass = 0;       // phi_v on the face (times rho/dt by the caller)
+  Real c[6];
+  int nb[6];
+  Real wall_value[6];
+};
+
+KOKKOS_INLINE_FUNCTION VelocityStencil velocity_stencil(int component, int idx, const Grid& g, const VoidFraction& vf,
+                                                        Real eta, Real wall_speed) {
+  VelocityStencil s;
+  const Real h = eta / (g.dx * g.dx);
+  for (int m = 0; m < 6; ++m) s.wall_value[m] = 0;
+  int i, j, k;
+  if (component == 1) {
+    g.decode_yface(idx, i, j, k);
+    if (j == 0 || j == g.n) {
+      s.fixed = true;
+      s.mass = 1;
+      for (int m = 0; m < 6; ++m) { s.c[m] = 0; s.nb[m] = -1; }
+      return s;
+    }
+    s.mass = vf.yface(i, j, k);
+    s.nb[0] = g.yface(i - 1, j, k); s.c[0] = h * vf.zedge(i, j, k);
+    s.nb[1] = g.yface(i + 1, j, k); s.c[1] = h * vf.zedge(i + 1, j, k);
+    // v on the wall rows is 0 and a full cell away: Dirichlet, factor 1.
+    s.nb[2] = j - 1 == 0 ? -1 : g.yface(i, j - 1, k); s.c[2] = h * vf.cell(i, j - 1, k);
+    s.nb[3] = j + 1 == g.n ? -1 : g.yface(i, j + 1, k); s.c[3] = h * vf.cell(i, j, k);
+    s.nb[4] = g.yface(i, j, k - 1); s.c[4] = h * vf.xedge(i, j, k);
+    s.nb[5] = g.yface(i, j, k + 1); s.c[5] = h * vf.xedge(i, j, k + 1);
+    return s;
+  }
+  g.decode_cell(idx, i, j, k);
+  // Tangential components: the wall is half a cell beyond row 0 / row n-1.
+  if (component == 0) {
+    s.mass = vf.xface(i, j, k);
+    s.nb[0] = g.cell(i - 1, j, k); s.c[0] = h * vf.cell(i - 1, j, k);
+    s.nb[1] = g.cell(i + 1, j, k); s.c[1] = h * vf.cell(i, j, k);
+    s.c[2] = h * vf.zedge(i, j, k);
+    s.c[3] = h * vf.zedge(i, j + 1, k);
+    s.nb[4] = g.cell(i, j, k - 1); s.c[4] = h * vf.yedge(i, j, k);
+    s.nb[5] = g.cell(i, j, k + 1); s.c[5] = h * vf.yedge(i, j, k + 1);
+    s.wall_value[3] = wall_speed;
+  } else {
+    s.mass = vf.zface(i, j, k);
+    s.nb[0] = g.cell(i - 1, j, k); s.c[0] = h * vf.yedge(i, j, k);
+    s.nb[1] = g.cell(i + 1, j, k); s.c[1] = h * vf.yedge(i + 1, j, k);
+    s.c[2] = h * vf.xedge(i, j, k);
+    s.c[3] = h * vf.xedge(i, j + 1, k);
+    s.nb[4] = g.cell(i, j, k - 1); s.c[4] = h * vf.cell(i, j, k - 1);
+    s.nb[5] = g.cell(i, j, k + 1); s.c[5] = h * vf.cell(i, j, k);
+  }
+  if (j == 0) { s.nb[2] = -1; s.c[2] *= Real(2); } else { s.nb[2] = g.cell(i, j - 1, k); }
+  if (j == g.n - 1) { s.nb[3] = -1; s.c[3] *= Real(2); } else { s.nb[3] = g.cell(i, j + 1, k); s.wall_value[3] = 0; }
+  return s;
+}
+
+struct ViscousOperator {
+  Grid g;
+  VoidFraction vf;
+  Real eta = 0, rho_over_dt = 0, wall_speed = 0;
+  int component = 0;
+  RealView inverse_diagonal;
+
+  int size() const { return component == 1 ? g.yfaces() : g.cells(); }
+
+  void build_diagonal() const {
+    const ViscousOperator op = *this;
+    const RealView inv = inverse_diagonal;
+    Kokkos::parallel_for(
+        "coagflow::fluid_viscous_diagonal", Kokkos::RangePolicy<ExecSpace>(0, size()), KOKKOS_LAMBDA(int idx) {
+          const VelocityStencil s = velocity_stencil(op.component, idx, op.g, op.vf, op.eta, op.wall_speed);
+          Real d = s.fixed ? Real(1) : op.rho_over_dt * s.mass;
+          for (int m = 0; m < 6; ++m) d += s.c[m];
+          inv(idx) = Real(1) / d;
+        });
+  }
+
+  void apply(const RealView& in, const RealView& out) const {
+    const ViscousOperator op = *this;
+    Kokkos::parallel_for(
+        "coagflow::fluid_viscous_apply", Kokkos::RangePolicy<ExecSpace>(0, size()), KOKKOS_LAMBDA(int idx) {
+          const VelocityStencil s = velocity_stencil(op.component, idx, op.g, op.vf, op.eta, op.wall_speed);
+          const Real u = in(idx);
+          if (s.fixed) {
+            out(idx) = u;
+            return;
+          }
+          Real r = op.rho_over_dt * s.mass * u;
+          for (int m = 0; m < 6; ++m) r += s.c[m] * (u - (s.nb[m] >= 0 ? in(s.nb[m]) : Real(0)));
+          out(idx) = r;
+        });
+  }
+};
+
+// Row of -div(phi_v grad p): out = sum_m c[m] (p - p_nb[m]), walls closed.
+struct PressureStencil {
+  Real c[6];
+  int nb[6];
+};
+
+KOKKOS_INLINE_FUNCTION PressureStencil pressure_stencil(int idx, const Grid& g, const VoidFraction& vf) {
+  PressureStencil s;
+  int i, j, k;
+  g.decode_cell(idx, i, j, k);
+  const Real h = Real(1) / (g.dx * g.dx);
+  s.nb[0] = g.cell(i - 1, j, k); s.c[0] = h * vf.xface(i, j, k);
+  s.nb[1] = g.cell(i + 1, j, k); s.c[1] = h * vf.xface(i + 1, j, k);
+  s.nb[2] = j > 0 ? g.cell(i, j - 1, k) : 0; s.c[2] = j > 0 ? h * vf.yface(i, j, k) : Real(0);
+  s.nb[3] = j < g.n - 1 ? g.cell(i, j + 1, k) : 0; s.c[3] = j < g.n - 1 ? h * vf.yface(i, j + 1, k) : Real(0);
+  s.nb[4] = g.cell(i, j, k - 1); s.c[4] = h * vf.zface(i, j, k);
+  s.nb[5] = g.cell(i, j, k + 1); s.c[5] = h * vf.zface(i, j, k + 1);
+  return s;
+}
+
+struct PressureOperator {
+  Grid g;
+  VoidFraction vf;
+  RealView inverse_diagonal;
+
+  void build_diagonal() const {
+    const PressureOperator op = *this;
+    const RealView inv = inverse_diagonal;
+    Kokkos::parallel_for(
+        "coagflow::fluid_pressure_diagonal", Kokkos::RangePolicy<ExecSpace>(0, g.cells()), KOKKOS_LAMBDA(int idx) {
+          const PressureStencil s = pressure_stencil(idx, op.g, op.vf);
+          Real d = 0;
+          for (int m = 0; m < 6; ++m) d += s.c[m];
+          inv(idx) = d > 0 ? Real(1) / d : Real(0);
+        });
+  }
+
+  void apply(const RealView& in, const RealView& out) const {
+    const PressureOperator op = *this;
+    Kokkos::parallel_for(
+        "coagflow::fluid_pressure_apply", Kokkos::RangePolicy<ExecSpace>(0, g.cells()), KOKKOS_LAMBDA(int idx) {
+          const PressureStencil s = pressure_stencil(idx, op.g, op.vf);
+          const Real p = in(idx);
+          Real r = 0;
+          for (int m = 0; m < 6; ++m) r += s.c[m] * (p - in(s.nb[m]));
+          out(idx) = r;
+        });
+  }
+};
+
+}  // namespace coagflow::fluid

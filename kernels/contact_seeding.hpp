@@ -1,0 +1,46 @@
+#pragma once
+// Bonds for a prepared aggregate read from a positions file: pairs that
+// touch (surface gap below the JKR break distance deltaC) start in contact,
+// with relaxed springs. Each particle fills only its own slots.
+#include "core/contacts.hpp"
+#include "core/neighbor_list.hpp"
+#include "core/particles.hpp"
+#include "core/vec3.hpp"
+#include "kernels/interaction_params.hpp"
+#include "kernels/jkr.hpp"
+
+namespace coagflow {
+
+// Returns the number of bonds formed.
+inline int seed_contacts(const Particles& P, const NeighborList& nl, const ContactStore& C, const InteractionParams& ip) {
+  auto x = P.x;
+  auto R = P.radius;
+  auto offsets = nl.offsets;
+  auto nbr = nl.neighbors;
+  const Box box = nl.box;
+  const ContactStore cs = C;
+  const PairLawParams pp = ip.pair;
+  int bonds = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::seed_contacts", Kokkos::RangePolicy<ExecSpace>(0, P.n),
+      KOKKOS_LAMBDA(int i, int& count) {
+        for (int k = offsets(i); k < offsets(i + 1); ++k) {
+          const int j = nbr(k);
+          const Real dx = box.wrap_delta(x(j, 0) - x(i, 0)), dy = x(j, 1) - x(i, 1), dz = box.wrap_delta(x(j, 2) - x(i, 2));
+          const Real h = math::sqrt(dx * dx + dy * dy + dz * dz) - R(i) - R(j);
+          const Real Rstar = R(i) * R(j) / (R(i) + R(j));
+          const Real reach = pp.adhesive ? law::jkr_scales(pp.surface_energy, Rstar, pp.Estar).deltaC : Real(0);
+          if (h >= reach || cs.find(i, j) >= 0) continue;
+          for (int s = 0; s < kMaxContacts; ++s)
+            if (cs.partner(i, s) < 0) {
+              cs.partner(i, s) = j;
+              if (i < j) ++count;
+              break;
+            }
+        }
+      },
+      bonds);
+  return bonds;
+}
+
+}  // namespace coagflow

@@ -1,0 +1,51 @@
+#pragma once
+// Stokes drag and fluid torque on every particle (PHYSICS.md §3, eqs. 3-4),
+// for the prescribed shear flow (one-way) or the interpolated fluid (two-way).
+#include "core/particles.hpp"
+#include "core/vec3.hpp"
+#include "kernels/drag.hpp"
+
+namespace coagflow {
+
+// Fluid velocity and vorticity seen by each particle.
+struct FlowAtParticles {
+  bool prescribed = true;  // u = (G y, 0, 0), vorticity = (0, 0, -G)
+  Real shear_rate = 0;
+  VecView u, vorticity;    // two-way: interpolated at the particle centres
+  KOKKOS_INLINE_FUNCTION Vec3 velocity(int i, Real y) const {
+    return prescribed ? Vec3(shear_rate * y, 0, 0) : load3(u, i);
+  }
+  KOKKOS_INLINE_FUNCTION Vec3 vort(int i) const { return prescribed ? Vec3(0, 0, -shear_rate) : load3(vorticity, i); }
+};
+
+// Adds drag and fluid torque to P.force / P.torque (explicit treatment).
+inline void add_drag_forces(const Particles& P, Real viscosity, const FlowAtParticles& flow) {
+  auto x = P.x;
+  auto v = P.v;
+  auto om = P.omega;
+  auto R = P.radius;
+  auto F = P.force;
+  auto T = P.torque;
+  const FlowAtParticles fl = flow;
+  Kokkos::parallel_for(
+      "coagflow::drag_forces", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
+        const Vec3 fd = law::stokes_drag(viscosity, R(i), fl.velocity(i, x(i, 1)), load3(v, i));
+        const Vec3 md = law::fluid_torque(viscosity, R(i), fl.vort(i), load3(om, i));
+        F(i, 0) += fd.x; F(i, 1) += fd.y; F(i, 2) += fd.z;
+        T(i, 0) += md.x; T(i, 1) += md.y; T(i, 2) += md.z;
+      });
+}
+
+// Drag on each particle at its current velocity (for the fluid's reaction).
+inline void drag_on_particles(const Particles& P, Real viscosity, const FlowAtParticles& flow, const VecView& out) {
+  auto x = P.x;
+  auto v = P.v;
+  auto R = P.radius;
+  const FlowAtParticles fl = flow;
+  Kokkos::parallel_for(
+      "coagflow::drag_on_particles", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
+        store3(out, i, law::stokes_drag(viscosity, R(i), fl.velocity(i, x(i, 1)), load3(v, i)));
+      });
+}
+
+}  // namespace coagflow

@@ -1,0 +1,48 @@
+#pragma once
+// Everything the force kernels need, as plain scalars passed by value into
+// the kernels (no pointers, no host objects). Built once from the scene by
+// make_interaction_params (kernels/interaction_setup.cpp).
+#include "core/types.hpp"
+#include "kernels/electrostatic.hpp"
+#include "kernels/hydration.hpp"
+#include "kernels/lubrication.hpp"
+
+namespace coagflow {
+
+struct PairLawParams {
+  Real hamaker = 0;            // A_H, J
+  law::DoubleLayerParams double_layer{0, 1};
+  bool double_layer_on = false;
+  Real surface_energy = 0;     // gamma
+  Real Estar = 0, Gstar = 0;   // pair moduli
+  bool adhesive = true;        // gamma > 0: JKR; else Hertz with vdW at h_min
+  Real h0 = 0;                 // vdW regularisation gap (JKR join, or h_min without adhesion)
+  Real dlvo_cutoff_gap = 0;    // beyond this surface gap DLVO is zero
+  Real restitution = 0.5;
+  bool damping = true, sliding = true, rolling = true, twisting = true;
+  Real friction = 0.5, rolling_angle = 0.785398;
+};
+
+struct WallLawParams {
+  bool lower_adhesive = false;
+  law::HydrationParams hydration{2e8, 3e-10};
+  Real hamaker = 0, surface_energy = 0, Estar = 0, Gstar = 0;
+  Real h0 = 0;                 // vdW regularisation gap at the adhesive wall
+  Real dlvo_cutoff_gap = 0;
+  Real hydration_cutoff_gap = 0;
+  Real wall_speed = 0;         // upper wall velocity U = G L (+x)
+};
+
+struct InteractionParams {
+  PairLawParams pair;
+  WallLawParams wall;
+  bool lubrication = true, lubrication_tangential = false;
+  law::LubricationParams lub{1e-3, 0.01, 0.5};
+  Real viscosity = 1e-3;
+  Real shear_rate = 0;
+  Real box = 0;
+  // Largest surface gap at which any pair force acts: max(DLVO, lubrication window, deltaC).
+  Real pair_reach_gap = 0;
+};
+
+}  // namespace coagflow

@@ -1,0 +1,69 @@
+#include "kernels/interaction_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/dlvo_join.hpp"
+#include "kernels/jkr.hpp"
+
+namespace coagflow {
+
+InteractionParams make_interaction_params(const Scene& s, double L, double R) {
+  InteractionParams ip;
+  const auto& p = s.particles;
+  const auto& w = s.walls;
+  PairLawParams& pp = ip.pair;
+  pp.hamaker = p.hamaker;
+  pp.double_layer_on = p.surface_potential != 0.0;
+  pp.double_layer = law::make_double_layer(p.relative_permittivity, p.surface_potential, p.debye_length);
+  pp.surface_energy = p.surface_energy;
+  pp.Estar = law::effective_young(p.young_modulus, p.poisson_ratio, p.young_modulus, p.poisson_ratio);
+  pp.Gstar = law::effective_shear(p.young_modulus, p.poisson_ratio, p.young_modulus, p.poisson_ratio);
+  pp.adhesive = p.surface_energy > 0;
+  pp.restitution = p.restitution;
+  pp.damping = p.damping;
+  pp.sliding = p.sliding;
+  pp.rolling = p.rolling;
+  pp.twisting = p.twisting;
+  pp.friction = p.friction;
+  pp.rolling_angle = p.rolling_angle;
+  pp.h0 = pp.adhesive ? law::solve_h0_pair(R, R, p.hamaker, pp.double_layer, p.surface_energy, pp.Estar)
+                      : p.min_gap_no_adhesion;
+  const bool any_dlvo = p.hamaker > 0 || pp.double_layer_on;
+  pp.dlvo_cutoff_gap =
+      any_dlvo ? law::dlvo_cutoff_gap_pair(R, R, p.hamaker, pp.double_layer, pp.h0, p.dlvo_cutoff) : 0.0;
+
+  WallLawParams& wp = ip.wall;
+  wp.lower_adhesive = w.lower == "adhesive";
+  wp.hydration = law::HydrationParams{Real(w.hydration_F0), Real(w.hydration_delta0)};
+  // Hydration decays as e^{-H/delta0}: cut where it falls to the DLVO threshold.
+  wp.hydration_cutoff_gap = w.hydration_delta0 * std::log(1.0 / p.dlvo_cutoff);
+  wp.hamaker = w.hamaker;
+  wp.surface_energy = w.surface_energy;
+  wp.Estar = law::effective_young(p.young_modulus, p.poisson_ratio, w.young_modulus, w.poisson_ratio);
+  wp.Gstar = law::effective_shear(p.young_modulus, p.poisson_ratio, w.young_modulus, w.poisson_ratio);
+  if (wp.lower_adhesive) {
+    wp.h0 = w.surface_energy > 0 ? law::solve_h0_wall(R, w.hamaker, w.surface_energy, wp.Estar) : p.min_gap_no_adhesion;
+    wp.dlvo_cutoff_gap = w.hamaker > 0 ? law::dlvo_cutoff_gap_wall(R, w.hamaker, wp.h0, p.dlvo_cutoff) : 0.0;
+  }
+  wp.wall_speed = s.flow.shear_rate * L;
+
+  ip.lubrication = s.lubrication.enabled;
+  ip.lubrication_tangential = s.lubrication.tangential;
+  ip.lub = law::LubricationParams{Real(s.flow.viscosity), Real(s.lubrication.eps_in), Real(s.lubrication.eps_out)};
+  ip.viscosity = s.flow.viscosity;
+  ip.shear_rate = s.flow.shear_rate;
+  ip.box = L;
+
+  // Reach of the pair laws (surface gap): DLVO, lubrication window, JKR break.
+  double reach = pp.dlvo_cutoff_gap;
+  if (ip.lubrication) reach = std::max(reach, s.lubrication.eps_out * R * (1.0 + 2.0 * s.scene.radius_spread));
+  if (pp.adhesive) {
+    const law::JkrScales js = law::jkr_scales(p.surface_energy, 0.5 * R, pp.Estar);
+    reach = std::max(reach, 1.01 * double(js.deltaC));
+  }
+  ip.pair_reach_gap = reach;
+  return ip;
+}
+
+}  // namespace coagflow

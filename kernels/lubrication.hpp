@@ -1,0 +1,186 @@
+#pragma once
+// Lubrication resistances of narrow gaps (PHYSICS.md §5; Dance & Maxey 2003,
+// Jeffrey & Onishi 1984, Cox & Brenner 1967, Goldman, Cox & Brenner 1967).
+//
+// The coarse fluid grid resolves none of the flow in a gap, so the singular
+// part of the resistance is added pairwise, inside a window
+// h_in = eps_in R <= h <= h_out = eps_out R (R = the smaller radius; a wall
+// uses the particle radius): the gap is clamped at h_in below the window
+// (this also covers JKR contacts, h < 0), the resistance is zero beyond h_out,
+// and its value at h_out is subtracted (the outer flow carries that part), so
+// every coefficient goes to zero continuously at h_out.
+//
+// Every function returns a scalar coefficient c >= 0 (N s/m). How to apply it
+// (n from i to j, or from the particle to the wall; w the contact-point
+// velocity of kernels/tangential.hpp):
+//   normal, pair or wall:  F_i = -c (w.n) n,  F_j = -F_i;
+//   tangential, pair:      F_i = -c w_t, F_j = -F_i, torques R_i n x F_i on i
+//                          and R_j n x F_i on j (as for sliding; the pair then
+//                          dissipates -c |w_t|^2);
+//   tangential, wall:      see lub_wall_shear below.
+#include "core/math.hpp"
+#include "core/types.hpp"
+#include "core/vec3.hpp"
+
+namespace coagflow::law {
+
+struct LubricationParams {
+  Real viscosity;  // fluid viscosity eta_f (Pa s)
+  Real eps_in;     // inner clamp, in units of the smaller radius [choice: 0.01]
+  Real eps_out;    // outer cut-off, in units of the smaller radius [choice: 0.5]
+};
+
+// Jeffrey-Onishi normal squeeze X(xi) for spheres of radius ratio
+// lambda = R_j/R_i at xi = 2h/(R_i+R_j) (the singular terms of X11A):
+// X = g1/xi + g2 ln(1/xi) + g3 xi ln(1/xi). lambda = 1 gives the equal-sphere
+// 1/(4 eps) + (9/40) ln(1/eps) + (3/112) eps ln(1/eps) with eps = h/R.
+KOKKOS_INLINE_FUNCTION Real lub_X(Real xi, Real lambda) {
+  const Real l = lambda;
+  const Real q = (Real(1) + l) * (Real(1) + l) * (Real(1) + l);
+  const Real g1 = Real(2) * l * l / q;
+  const Real g2 = l * (Real(1) + Real(7) * l + l * l) / (Real(5) * q);
+  const Real g3 = (Real(1) + l * (Real(18) + l * (Real(-29) + l * (Real(18) + l)))) / (Real(42) * q);
+  const Real L = -math::log(xi);
+  return g1 / xi + g2 * L + g3 * xi * L;
+}
+
+// Log term of the Jeffrey-Onishi tangential (shear) resistance:
+// Y = (4/15) lambda (2 + lambda + 2 lambda^2)/(1+lambda)^3 ln(1/xi)
+// (= (1/6) ln(1/eps) for equal spheres).
+KOKKOS_INLINE_FUNCTION Real lub_Y(Real xi, Real lambda) {
+  const Real l = lambda;
+  const Real q = (Real(1) + l) * (Real(1) + l) * (Real(1) + l);
+  return Real(4) / Real(15) * l * (Real(2) + l + Real(2) * l * l) / q * (-math::log(xi));
+}
+
+namespace detail {
+
+// The pair window in xi = 2h/(Ri+Rj): returns false beyond h_out, else the
+// clamped xi and xi_out.
+KOKKOS_INLINE_FUNCTION bool pair_window(Real h, Real Ri, Real Rj, LubricationParams p, Real& xi, Real& xi_out) {
+  const Real rmin = math::min(Ri, Rj);
+  const Real h_out = p.eps_out * rmin;
+  if (!(h < h_out)) return false;  // also false for NaN
+  const Real hc = math::max(h, p.eps_in * rmin);
+  const Real s = Ri + Rj;
+  xi = Real(2) * hc / s;
+  xi_out = Real(2) * h_out / s;
+  return true;
+}
+
+// The wall window in eps = H/R: false beyond eps_out, else the clamped eps.
+KOKKOS_INLINE_FUNCTION bool wall_window(Real H, Real R, LubricationParams p, Real& eps) {
+  const Real e = H / R;
+  if (!(e < p.eps_out)) return false;
+  eps = math::max(e, p.eps_in);
+  return true;
+}
+
+}  // namespace detail
+
+// Normal squeeze of a pair: c = 6 pi eta R_i [X(xi) - X(xi_out)], F_i = -c (w.n) n.
+// 6 pi eta R_i X(xi, R_j/R_i) is symmetric under i <-> j (the JO coefficients
+// are palindromic), so it is evaluated in the symmetric variables
+// s = R_i + R_j, p = R_i R_j:
+//   R_i g1 = 2 p^2/s^3,  R_i g2 = p (s^2 + 5p)/(5 s^3),
+//   R_i g3 = ((s^2 - 2p)^2 + 18 p s^2 - 67 p^2)/(42 s^3),
+// which makes c(h, Ri, Rj) == c(h, Rj, Ri) bit for bit, so the two
+// orientations of a pair give exactly opposite forces.
+KOKKOS_INLINE_FUNCTION Real lub_normal_pair_coefficient(Real h, Real Ri, Real Rj, LubricationParams p) {
+  Real xi, xi_out;
+  if (!detail::pair_window(h, Ri, Rj, p, xi, xi_out)) return Real(0);
+  const Real s = Ri + Rj;
+  const Real pr = Ri * Rj;
+  const Real s2 = s * s;
+  const Real s3 = s2 * s;
+  const Real A = Real(2) * pr * pr / s3;
+  const Real B = pr * (s2 + Real(5) * pr) / (Real(5) * s3);
+  const Real d = s2 - Real(2) * pr;
+  const Real C = (d * d + Real(18) * pr * s2 - Real(67) * pr * pr) / (Real(42) * s3);
+  const Real L = -math::log(xi);
+  const Real L_out = -math::log(xi_out);
+  const Real X = A / xi + B * L + C * xi * L;
+  const Real X_out = A / xi_out + B * L_out + C * xi_out * L_out;
+  return math::max(Real(6) * Real(kPi) * p.viscosity * (X - X_out), Real(0));
+}
+
+// Normal squeeze sphere-wall (Cox & Brenner), eps = H/R:
+// c = 6 pi eta R [f(eps) - f(eps_out)], f = 1/eps + (1/5) ln(1/eps) + (1/21) eps ln(1/eps);
+// leading term 6 pi eta R^2/H. F_i = -c (w.n) n with w = v_i - v_wall.
+KOKKOS_INLINE_FUNCTION Real lub_normal_wall_coefficient(Real H, Real R, LubricationParams p) {
+  Real e;
+  if (!detail::wall_window(H, R, p, e)) return Real(0);
+  const Real eo = p.eps_out;
+  const Real L = -math::log(e);
+  const Real L_out = -math::log(eo);
+  const Real f = Real(1) / e + L / Real(5) + e * L / Real(21);
+  const Real f_out = Real(1) / eo + L_out / Real(5) + eo * L_out / Real(21);
+  return math::max(Real(6) * Real(kPi) * p.viscosity * R * (f - f_out), Real(0));
+}
+
+// Tangential (shear) lubrication of a pair, log term only:
+// c = 6 pi eta R_i [Y(xi) - Y(xi_out)], F_i = -c w_t. Symmetric form:
+// R_i (4/15) lambda (2 + lambda + 2 lambda^2)/(1+lambda)^3 = (4/15) p (2 s^2 - 3p)/s^3.
+KOKKOS_INLINE_FUNCTION Real lub_tangential_pair_coefficient(Real h, Real Ri, Real Rj, LubricationParams p) {
+  Real xi, xi_out;
+  if (!detail::pair_window(h, Ri, Rj, p, xi, xi_out)) return Real(0);
+  const Real s = Ri + Rj;
+  const Real pr = Ri * Rj;
+  const Real G = Real(4) / Real(15) * pr * (Real(2) * s * s - Real(3) * pr) / (s * s * s);
+  // ln(1/xi) - ln(1/xi_out) = ln(xi_out/xi)
+  return math::max(Real(6) * Real(kPi) * p.viscosity * G * math::log(xi_out / xi), Real(0));
+}
+
+// Tangential lubrication sphere-wall (Goldman, Cox & Brenner, translation):
+// c = 6 pi eta R (8/15) [ln(1/eps) - ln(1/eps_out)], acting on the
+// translational slip v_i,t - v_wall,t (not on the contact-point velocity).
+KOKKOS_INLINE_FUNCTION Real lub_tangential_wall_coefficient(Real H, Real R, LubricationParams p) {
+  Real e;
+  if (!detail::wall_window(H, R, p, e)) return Real(0);
+  return math::max(Real(6) * Real(kPi) * p.viscosity * R * Real(8) / Real(15) * math::log(p.eps_out / e),
+                   Real(0));
+}
+
+// Rotation-translation coupling sphere-wall (Goldman, Cox & Brenner):
+// c_r = 6 pi eta R (2/15) [ln(1/eps) - ln(1/eps_out)]. It enters the force as
+// -c_r R (W_i x n): the fluid in the gap drags the surface moving through it,
+// like the contact-point slip but with 2/15 instead of 8/15. By reciprocity the
+// same coefficient gives the torque from translation; lub_wall_shear applies
+// both (and the rotation-rotation term that keeps the block positive).
+KOKKOS_INLINE_FUNCTION Real lub_wall_rotation_coupling_coefficient(Real H, Real R, LubricationParams p) {
+  Real e;
+  if (!detail::wall_window(H, R, p, e)) return Real(0);
+  return math::max(Real(6) * Real(kPi) * p.viscosity * R * Real(2) / Real(15) * math::log(p.eps_out / e),
+                   Real(0));
+}
+
+struct WallShearResult {
+  Vec3 force;   // on the particle, tangential
+  Vec3 torque;  // on the particle
+};
+
+// The tangential lubrication load of a wall on a particle, from the two
+// coefficients above (c_t = lub_tangential_wall_coefficient, c_r =
+// lub_wall_rotation_coupling_coefficient, or 0 to leave the coupling off).
+// v_slip = v_i - v_wall (its tangential part is taken here), W = Omega_i,
+// n = particle -> wall. At log order (GCB), with U = v_slip,t, W_t = tangential W:
+//   F = -c_t U - c_r R (W x n),
+//   T = -c_r R (n x U) - 4 c_r R^2 W_t.
+// The torque is the reciprocal of the force coupling (a symmetric resistance
+// matrix; GCB's (1/10) 8 pi eta R^2 = (2/15) 6 pi eta R^2) plus GCB's rotation
+// term (2/5) 8 pi eta R^3 ln = (8/15) 6 pi eta R^3 ln = 4 c_r R^2. Both come
+// with the coupling, so c_r = 0 (the default) gives exactly the translation
+// term -c_t U and no torque, and c_r > 0 gives a positive definite block (the
+// power F.v + T.W is never positive). A force-free sphere spun at W (by an
+// external torque) drifts along the wall at U = -(c_r/c_t) R W x n, a quarter
+// of the rolling speed, in the rolling direction.
+KOKKOS_INLINE_FUNCTION WallShearResult lub_wall_shear(Vec3 v_slip, Vec3 W, Vec3 n, Real R, Real c_t, Real c_r) {
+  const Vec3 U = v_slip - dot(v_slip, n) * n;
+  const Vec3 Wt = W - dot(W, n) * n;
+  WallShearResult r;
+  r.force = -c_t * U - (c_r * R) * cross(W, n);
+  r.torque = -(c_r * R) * cross(n, U) - (Real(4) * c_r * R * R) * Wt;
+  return r;
+}
+
+}  // namespace coagflow::law

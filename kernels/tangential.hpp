@@ -1,0 +1,169 @@
+#pragma once
+// Tangential contact laws of a JKR (or Hertz) contact, Marshall 2009 form
+// (PHYSICS.md §6 "Tangential contact"): sliding spring-dashpot with Coulomb
+// cap, twisting and rolling resistance with their caps, the coefficients,
+// and the relative contact-point velocity they act on.
+//
+// Conventions (PHYSICS.md): n is the unit vector from particle i to particle
+// j (or from the particle to the wall); w = v_i - v_j + (R_i W_i + R_j W_j) x n
+// (wall: w = v_i - v_wall + R_i W_i x n); every result is the load on i.
+// The caller applies the reactions:
+//   sliding  F on i, -F on j, torques R_i n x F on i and R_j n x F on j;
+//   twisting +M n on i, -M n on j;   rolling +M on i, -M on j.
+// (With these torques the dissipated power of the dashpots is -eta |w_t|^2,
+// the sign check that matters.)
+//
+// Springs are histories the caller stores per contact (ContactStore) and
+// passes back next step; each law returns the updated spring.
+#include "core/math.hpp"
+#include "core/types.hpp"
+#include "core/vec3.hpp"
+
+namespace coagflow::law {
+
+// Tangential part of a vector: a - (a.n) n  (n a unit vector).
+KOKKOS_INLINE_FUNCTION Vec3 tangential_part(Vec3 a, Vec3 n) { return a - dot(a, n) * n; }
+
+// Relative velocity of the contact point of i against that of j.
+KOKKOS_INLINE_FUNCTION Vec3 contact_velocity_pair(Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj, Real Ri, Real Rj,
+                                                  Vec3 n) {
+  return vi - vj + cross(Ri * wi + Rj * wj, n);
+}
+
+// Relative velocity of the contact point of i against the wall (n: particle -> wall).
+KOKKOS_INLINE_FUNCTION Vec3 contact_velocity_wall(Vec3 vi, Vec3 v_wall, Vec3 wi, Real Ri, Vec3 n) {
+  return vi - v_wall + cross(Ri * wi, n);
+}
+
+// A spring stored in last step's tangent plane, turned into the plane normal
+// to the new n keeping its length. Zero stays zero, and so does a spring that
+// has become parallel to n (no direction left to keep). For a rotation of n
+// by dphi the spring follows the rotation to O(dphi^2) per step, so the error
+// over a fixed angle vanishes linearly with the step (tested).
+KOKKOS_INLINE_FUNCTION Vec3 project_spring(Vec3 spring, Vec3 n) {
+  const Real len2 = norm2(spring);
+  if (len2 <= Real(0)) return Vec3();
+  const Vec3 t = tangential_part(spring, n);
+  const Real t2 = norm2(t);
+  // Below this the projected direction is round-off: drop the spring.
+  if (t2 <= len2 * Real(1e-24)) return Vec3();
+  return math::sqrt(len2 / t2) * t;
+}
+
+struct SlidingResult {
+  Vec3 force;     // on i, tangential
+  Vec3 spring;    // updated sliding spring xi (m), to store
+  bool slipping;  // the Coulomb cap was active this step
+};
+
+// Sliding: xi = project(xi_old) + w_t dt; F = -kT xi - etaT w_t; if
+// |F| > Fcrit, scale F to Fcrit and reset xi = -(F + etaT w_t)/kT, so that the
+// stored spring with the same w_t reproduces the capped force exactly.
+// w_t must be tangential (use tangential_part). With kT = 0 (zero contact
+// radius) there is no spring to reset and xi is cleared.
+KOKKOS_INLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT, Real etaT,
+                                                   Real Fcrit, Real dt) {
+  SlidingResult r;
+  r.spring = project_spring(spring_old, n) + dt * w_t;
+  r.force = -kT * r.spring - etaT * w_t;
+  r.slipping = false;
+  const Real f2 = norm2(r.force);
+  const Real cap = math::max(Fcrit, Real(0));
+  if (f2 > cap * cap) {
+    r.slipping = true;
+    r.force = (cap / math::sqrt(f2)) * r.force;
+    r.spring = kT > Real(0) ? Real(-1) / kT * (r.force + etaT * w_t) : Vec3();
+  }
+  return r;
+}
+
+struct TwistResult {
+  Real moment;  // M: the twisting moment on i is +M n, on j -M n
+  Real angle;   // updated twist angle theta_tw (rad), to store
+};
+
+// Twisting: theta += omega_twist dt with omega_twist = (W_i - W_j).n;
+// M = -kQ theta - etaQ omega_twist; |M| <= Mcap, spring reset on the cap as
+// for sliding.
+KOKKOS_INLINE_FUNCTION TwistResult twisting_moment(Real angle_old, Real omega_twist, Real kQ, Real etaQ,
+                                                   Real Mcap, Real dt) {
+  TwistResult r;
+  r.angle = angle_old + omega_twist * dt;
+  r.moment = -kQ * r.angle - etaQ * omega_twist;
+  const Real cap = math::max(Mcap, Real(0));
+  if (math::fabs(r.moment) > cap) {
+    r.moment = r.moment > Real(0) ? cap : -cap;
+    r.angle = kQ > Real(0) ? -(r.moment + etaQ * omega_twist) / kQ : Real(0);
+  }
+  return r;
+}
+
+struct RollResult {
+  Vec3 moment;  // on i (tangential); -moment on j
+  Vec3 angle;   // updated rolling angle vector theta_R (rad), to store
+};
+
+// Rolling: theta = project(theta_old) + omega_t dt with omega_t the tangential
+// part of W_i - W_j (wall: of W_i); M = -kR theta - etaR omega_t;
+// |M| <= Mcap, reset on the cap as for sliding. With kR = 0 (no adhesion:
+// Mcap = kR theta_crit = 0 too) the moment is zero and the angle is cleared.
+KOKKOS_INLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR, Real etaR,
+                                                 Real Mcap, Real dt) {
+  RollResult r;
+  r.angle = project_spring(angle_old, n) + dt * omega_t;
+  r.moment = -kR * r.angle - etaR * omega_t;
+  const Real m2 = norm2(r.moment);
+  const Real cap = math::max(Mcap, Real(0));
+  if (m2 > cap * cap) {
+    r.moment = (cap / math::sqrt(m2)) * r.moment;
+    r.angle = kR > Real(0) ? Real(-1) / kR * (r.moment + etaR * omega_t) : Vec3();
+  }
+  return r;
+}
+
+struct TangentialCoefficients {
+  Real kT;         // sliding stiffness (N/m)
+  Real etaT;       // sliding damping (N s/m)
+  Real Fcrit;      // sliding cap (N)
+  Real kQ;         // twisting stiffness (N m/rad)
+  Real etaQ;       // twisting damping (N m s)
+  Real Mtw_cap;    // twisting cap (N m)
+  Real kR;         // rolling stiffness (N m/rad)
+  Real etaR;       // rolling damping (N m s)
+  Real Mroll_cap;  // rolling cap (N m)
+};
+
+// Coefficients of one contact from its current state (PHYSICS.md §6):
+// a contact radius, a0 zero-load JKR radius, Gstar effective shear modulus,
+// etaN normal damping, Fne elastic normal force (positive = repulsive),
+// FC = 3 pi gamma R* pull-off force, Rstar reduced radius, mu friction
+// coefficient, theta_crit critical rolling angle.
+//   kT = 8 G* a, etaT = etaN, Fcrit = mu |Fne + 2 FC|,
+//   kQ = kT a^2/2, etaQ = etaT a^2/2, Mtw_cap = (2/3) a mu |Fne + 2 FC|,
+//   kR = 4 FC (a/a0)^(3/2) R*, etaR = etaN R*^2, Mroll_cap = kR theta_crit.
+// Without adhesion (Hertz: a0 = 0, FC = 0) the rolling spring and its cap are
+// zero (kR = 0 instead of 0/0): a Hertz contact has only rolling damping, and
+// that too is capped to zero by Mroll_cap = 0 in rolling_moment.
+KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients(Real a, Real a0, Real Gstar, Real etaN,
+                                                                      Real Fne, Real FC, Real Rstar, Real mu,
+                                                                      Real theta_crit) {
+  TangentialCoefficients c;
+  const Real load = math::fabs(Fne + Real(2) * FC);
+  c.kT = Real(8) * Gstar * a;
+  c.etaT = etaN;
+  c.Fcrit = mu * load;
+  c.kQ = Real(0.5) * c.kT * a * a;
+  c.etaQ = Real(0.5) * c.etaT * a * a;
+  c.Mtw_cap = Real(2) / Real(3) * a * mu * load;
+  if (a0 > Real(0)) {
+    const Real x = a / a0;
+    c.kR = Real(4) * FC * x * math::sqrt(x) * Rstar;
+  } else {
+    c.kR = Real(0);
+  }
+  c.etaR = etaN * Rstar * Rstar;
+  c.Mroll_cap = c.kR * theta_crit;
+  return c;
+}
+
+}  // namespace coagflow::law

@@ -1,0 +1,91 @@
+// Plane Couette flow: start-up from rest against the series solution, the
+// steady linear profile, and the wall forces (the viscometer of PHYSICS.md §7).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "tests/test_fluid_helpers.hpp"
+
+using namespace coagflow;
+using namespace coagflow::fluid;
+using namespace coagflow::fluid::testing;
+
+namespace {
+
+// Upper wall (y = L) set moving at t = 0, fluid at rest, lower wall fixed.
+double couette_startup(double y, double t, double U, double L, double nu) {
+  double u = U * y / L;
+  for (int k = 1; k <= 400; ++k) {
+    const double sign = (k % 2 == 1) ? 1.0 : -1.0;
+    u -= 2 * U / kPi * sign / k * std::sin(k * kPi * y / L) * std::exp(-k * k * kPi * kPi * nu * t / (L * L));
+  }
+  return u;
+}
+
+double max_error_vs(const FluidSolver& f, double U, double L, const std::function<double(double)>& exact) {
+  const auto u = host(f.fields().u);
+  const Grid& g = f.grid();
+  double err = 0;
+  for (int i = 0; i < g.n; ++i)
+    for (int j = 0; j < g.n; ++j)
+      for (int k = 0; k < g.n; ++k) err = std::max(err, std::fabs(u[g.cell(i, j, k)] - exact((j + 0.5) * g.dx)));
+  (void)U; (void)L;
+  return err;
+}
+
+}  // namespace
+
+TEST(FluidCouette, StartupFromRestMatchesSeriesSolution) {
+  Scale s;
+  const double U = s.G * s.L;
+  FluidSolver f(params_for(s, 24, U));
+  f.set_rest();
+  const double dt = 1.0 / (100 * s.G);  // the production fluid step
+  const double tau = s.diffusion_time();
+  double t = 0;
+  for (double check : {0.05, 0.1, 0.2, 0.4}) {
+    while (t < check * tau - 0.5 * dt) {
+      f.step(dt);
+      t += dt;
+    }
+    const double err = max_error_vs(f, U, s.L, [&](double y) { return couette_startup(y, t, U, s.L, s.nu()); });
+    EXPECT_LT(err, 0.01 * U) << "t/tau = " << t / tau;
+    EXPECT_LT(f.max_divergence(), 1e-8 * s.G);
+  }
+  // Long steps drive it to the steady state, which is the exact linear profile.
+  for (int i = 0; i < 40; ++i) f.step(tau);
+  const double err = max_error_vs(f, U, s.L, [&](double y) { return U * y / s.L; });
+  EXPECT_LT(err, 1e-8 * U);
+}
+
+TEST(FluidCouette, LinearProfileIsSteadyToSolverTolerance) {
+  Scale s;
+  const double U = s.G * s.L;
+  FluidSolver f(params_for(s, 16, U));
+  f.set_linear_profile();
+  const double dt = 1.0 / (100 * s.G);
+  for (int i = 0; i < 20; ++i) f.step(dt);
+  const double err = max_error_vs(f, U, s.L, [&](double y) { return U * y / s.L; });
+  EXPECT_LT(err, 1e-9 * U);
+  std::vector<double> vel, p, phi;
+  f.cell_centre_fields(vel, p, phi);
+  for (size_t c = 0; c < p.size(); ++c) {
+    EXPECT_NEAR(vel[3 * c + 1], 0.0, 1e-9 * U);
+    EXPECT_NEAR(vel[3 * c + 2], 0.0, 1e-9 * U);
+  }
+}
+
+TEST(FluidCouette, WallForcesGiveFluidViscosityAndBalance) {
+  Scale s;
+  const double U = s.G * s.L;
+  FluidSolver f(params_for(s, 12, U));
+  f.set_linear_profile();
+  const double dt = 1.0 / (100 * s.G);
+  for (int i = 0; i < 10; ++i) f.step(dt);
+  const double eta_r = f.top_wall_force_x() / (s.L * s.L * s.G) / s.eta;
+  EXPECT_NEAR(eta_r, 1.0, 1e-3);
+  EXPECT_GT(f.top_wall_force_x(), 0.0);
+  EXPECT_LT(f.bottom_wall_force_x(), 0.0);
+  EXPECT_NEAR(f.top_wall_force_x() + f.bottom_wall_force_x(), 0.0, 1e-8 * f.top_wall_force_x());
+}
