@@ -123,6 +123,7 @@ ClusterSummary analyse_clusters(const Particles& P, const ContactStore& C, Box b
     throw std::invalid_argument("analyse_clusters: labels and wall_attached need P.n entries");
   if (int(C.partner.extent(0)) < n || int(C.wall_contact.extent(0)) < n)
     throw std::invalid_argument("analyse_clusters: contact store smaller than the particle set");
+  if (n > 0 && !(box.L > 0)) throw std::invalid_argument("analyse_clusters: box length must be positive");
   ImageView images(Kokkos::ViewAllocateWithoutInitializing("coagflow::cluster_images"), n > 0 ? n : 1);
   label_clusters_with_images(C, n, P.x, box, labels, images);
   table = measure_clusters(P, C, box, labels, images);

@@ -130,7 +130,7 @@ bool NeighborList::needs_rebuild(const Particles& P) const {
         if (dx * dx + dy * dy + dz * dz > half2) m = 1;
       },
       Kokkos::Max<int>(moved));
-  return moved != 0;
+  return moved > 0;  // the Max reducer starts from the lowest int
 }
 
 }  // namespace coagflow

@@ -27,9 +27,27 @@ TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams&
   wall_lub_.ensure(P.n);
 }
 
+void TimeStepper::set_external_force(VecView f) {
+  if (f.extent(0) != 0 && static_cast<int>(f.extent(0)) != P_.n)
+    throw std::invalid_argument("external force: " + std::to_string(f.extent(0)) + " rows for " +
+                                std::to_string(P_.n) + " particles");
+  external_force_ = f;
+  have_forces_ = false;  // velocity Verlet's stored F(t) lacks the new force
+}
+
 void TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, StepStats& st) {
-  Kokkos::deep_copy(P_.force, 0);
-  Kokkos::deep_copy(P_.torque, 0);
+  // One kernel clears force and torque and adds the external force.
+  auto F = P_.force;
+  auto T = P_.torque;
+  auto ext = external_force_;
+  const bool has_ext = ext.extent(0) > 0;
+  Kokkos::parallel_for(
+      "coagflow::reset_forces", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
+        for (int d = 0; d < 3; ++d) {
+          F(i, d) = has_ext ? ext(i, d) : Real(0);
+          T(i, d) = 0;
+        }
+      });
   if (opt_.drag && !implicit) add_drag_forces(P_, ip_.viscosity, flow);
   links_.ensure(static_cast<int>(nl_.neighbors.extent(0)));
   const PairForceStats ps = compute_pair_forces(P_, nl_, C_, ip_, dt_history, implicit, links_);
@@ -63,6 +81,14 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     const ImplicitSolveResult r = implicit_.solve(P_, nl_, links_, wall_lub_, visc, fl, dt, opt_.implicit_tolerance,
                                                   opt_.implicit_iterations);
     st.cg_iterations = r.iterations;
+    st.cg_relative_residual = r.relative_residual;
+    if (!r.converged && r.relative_residual > opt_.implicit_fail_residual) {
+      std::ostringstream msg;
+      msg << "unstable run: the implicit solve stopped after " << r.iterations << " iterations (time.implicit_iterations)"
+          << " at relative residual " << r.relative_residual << " at step " << step_
+          << ". Raise time.implicit_iterations or reduce time.dt (now " << dt << " s).";
+      throw InstabilityError(msg.str());
+    }
     Kokkos::parallel_for(
         "coagflow::drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
           x(i, 0) = box.wrap_position(x(i, 0) + dt * v(i, 0));
@@ -126,25 +152,30 @@ void TimeStepper::check_stability(const StepStats& s) const {
         if (key < w.val) { w.val = key; w.loc = i; }
       },
       MinLoc(worst));
+  if (worst.val == 1000 && !(s.max_overlap_ratio > opt_.max_overlap)) return;
+
+  // Failure: the message (built only now) says what, when, where and what to change.
   const double dt = opt_.dt;
-  const std::string advice = " at step " + std::to_string(step_) + " (t = " + std::to_string(step_ * dt) +
-                             " s). Reduce time.dt (now " + std::to_string(dt) + " s)" +
-                             (opt_.integrator == Integrator::Explicit ? " or use time.integrator = \"implicit\"" : "") +
-                             "; `coagflow check` prints the largest stable step.";
+  std::ostringstream advice;
+  advice << " at step " << step_ << " (t = " << step_ * dt << " s). Reduce time.dt (now " << dt << " s)"
+         << (opt_.integrator == Integrator::Explicit ? " or use time.integrator = \"implicit\"" : "")
+         << "; `coagflow check` prints the largest stable step.";
+  std::ostringstream msg;
   if (worst.val < 1000) {
-    std::ostringstream msg;
-    msg << "unstable run: particle " << worst.loc;
+    const int i = worst.loc;
+    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), Kokkos::subview(x, i, Kokkos::ALL()));
+    auto hv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), Kokkos::subview(v, i, Kokkos::ALL()));
+    msg << "unstable run: particle " << i;
     if (worst.val == 1) msg << " has a non-finite position or velocity";
     if (worst.val == 2) msg << " went through a wall";
     if (worst.val == 3) msg << " moves faster than the guard's limit of " << vmax << " m/s (kinetic energy blow-up)";
-    throw InstabilityError(msg.str() + advice);
-  }
-  if (s.max_overlap_ratio > opt_.max_overlap) {
-    std::ostringstream msg;
+    msg << " (y = " << hx(1) << " m of L = " << L << " m, v = (" << hv(0) << ", " << hv(1) << ", " << hv(2)
+        << ") m/s)";
+  } else {
     msg << "unstable run: an overlap reached " << s.max_overlap_ratio << " R (the guard allows time.max_overlap = "
         << opt_.max_overlap << " R)";
-    throw InstabilityError(msg.str() + advice);
   }
+  throw InstabilityError(msg.str() + advice.str());
 }
 
 }  // namespace coagflow

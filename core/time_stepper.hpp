@@ -7,6 +7,8 @@
 //  - "explicit": velocity Verlet with every force explicit.
 // Also the stability guard, which every step checks for NaN/Inf, overlaps
 // beyond a bound, particles through a wall and runaway speeds.
+// docs/integrators.md explains both integrators and their stable steps.
+#include <stdexcept>
 #include <string>
 
 #include "core/contacts.hpp"
@@ -29,8 +31,11 @@ struct StepperOptions {
   int rebuild_every = 0;      // 0 = displacement-triggered
   Real max_overlap = 0.05;    // guard: overlap / R
   Real speed_limit = 10;      // guard: m/s
-  Real implicit_tolerance = 1e-10;
-  int implicit_iterations = 50;
+  Real implicit_tolerance = 1e-10;  // relative CG residual
+  int implicit_iterations = 50;     // CG iteration cap
+  // Guard: a CG solve stopped by the cap with a relative residual above this
+  // has not found the new velocities (raise implicit_iterations or reduce dt).
+  Real implicit_fail_residual = 1e-6;
   bool drag = true;           // Stokes drag and fluid torque (off only in tests)
 };
 
@@ -38,7 +43,8 @@ struct StepStats {
   Real max_overlap_ratio = 0;
   Real upper_wall_force_x = 0;  // x-force of the upper wall on the particles
   int wall_contacts = 0;
-  int cg_iterations = 0;
+  int cg_iterations = 0;         // implicit only; 0 when no pair links (block-diagonal solve)
+  Real cg_relative_residual = 0; // implicit only
 };
 
 // Thrown by the guard: what happened, at which step, which particle, what to change.
@@ -64,6 +70,13 @@ class TimeStepper {
   const StepperOptions& options() const { return opt_; }
   void rebuild_neighbors() { nl_.build(P_); }
 
+  // A constant external force per particle (N, n x 3), added every step to
+  // the explicit forces; a zero-size View (the default) means none. A test
+  // and driver facility, e.g. "two spheres pushed together by a force F".
+  // The View is kept by reference: edits to it act from the next step on.
+  void set_external_force(VecView f);
+  const VecView& external_force() const { return external_force_; }
+
  private:
   void compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, StepStats& st);
 
@@ -75,6 +88,7 @@ class TimeStepper {
   LubricationLinks links_;
   WallLubrication wall_lub_;
   ImplicitHydrodynamics implicit_;
+  VecView external_force_;
   long long step_ = 0;
   bool have_forces_ = false;  // velocity Verlet keeps F(t) from the last step
 };

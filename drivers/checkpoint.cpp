@@ -181,9 +181,6 @@ std::vector<std::string> datasets_below(hid_t file, const std::string& group) {
 
 CheckpointData read_file(hid_t root) {
   CheckpointData d;
-  if (read_string_attribute(root, "format") != kFormat)
-    throw std::runtime_error("it is an HDF5 file but not a coagflow checkpoint (no format=\"" + std::string(kFormat) +
-                             "\" attribute)");
   const int version = h5::read_attribute<int>(root, "format_version", H5T_NATIVE_INT);
   if (version != kFormatVersion)
     throw std::runtime_error("its format version is " + std::to_string(version) + ", this coagflow reads " +
@@ -199,7 +196,8 @@ CheckpointData read_file(hid_t root) {
     const auto dims = h5::dataset_dims(root, "scalars/names");
     const std::size_t n = h5::element_count(dims);
     std::string names(width * n, '\0');
-    if (n) h5::check(H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, names.data()), "read 'scalars/names'");
+    if (n)
+      h5::check(H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, names.data()), "read 'scalars/names'");
     const auto values = h5::read_dataset<double>(root, "scalars/values", H5T_NATIVE_DOUBLE);
     if (values.size() != n) throw std::runtime_error("scalars/names and scalars/values differ in length");
     for (std::size_t i = 0; i < n; ++i) {
@@ -228,7 +226,8 @@ CheckpointData read_file(hid_t root) {
 void write_checkpoint(const std::string& path, const CheckpointData& d,
                       const std::function<void(const std::string&)>& before_rename) {
   validate(d);
-  replace_file_atomically(path, path + ".tmp", [&](const std::string& tmp) { write_file(tmp, d); }, before_rename);
+  replace_file_atomically(
+      path, path + ".tmp", [&](const std::string& tmp) { write_file(tmp, d); }, before_rename);
 }
 
 CheckpointData read_checkpoint(const std::string& path) {
@@ -238,9 +237,12 @@ CheckpointData read_checkpoint(const std::string& path) {
   auto fapl = h5::file_access(false);
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
   if (id < 0)
-    throw std::runtime_error("checkpoint '" + path + "' is not a readable HDF5 file (truncated or damaged?): " +
-                             h5::error_detail());
+    throw std::runtime_error("checkpoint '" + path +
+                             "' is not a readable HDF5 file (truncated or damaged?): " + h5::error_detail());
   h5::Handle file(id, H5Fclose, "open checkpoint");
+  if (read_string_attribute(file.get(), "format") != kFormat)
+    throw std::runtime_error("'" + path + "' is an HDF5 file but not a coagflow checkpoint (no format=\"" +
+                             std::string(kFormat) + "\" attribute)");
   try {
     return read_file(file.get());
   } catch (const std::exception& e) {

@@ -132,16 +132,15 @@ inline bool exists(hid_t loc, const std::string& path) {
 }
 
 inline void write_dataset(hid_t loc, const std::string& name, hid_t mem_type, hid_t file_type,
-                          const std::vector<hsize_t>& dims, const void* data,
-                          hid_t dcpl = H5P_DEFAULT) {
+                          const std::vector<hsize_t>& dims, const void* data, hid_t dcpl = H5P_DEFAULT) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
                "create dataspace for '" + name + "'");
-  Handle set(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl, H5P_DEFAULT),
-             H5Dclose, "create dataset '" + name + "'");
+  Handle set(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose,
+             "create dataset '" + name + "'");
   hsize_t count = 1;
   for (hsize_t d : dims) count *= d;
-  if (count > 0) check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-                       "write dataset '" + name + "'");
+  if (count > 0)
+    check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset '" + name + "'");
 }
 
 inline std::vector<hsize_t> dataset_dims(hid_t loc, const std::string& name) {
@@ -150,8 +149,7 @@ inline std::vector<hsize_t> dataset_dims(hid_t loc, const std::string& name) {
   const int rank = H5Sget_simple_extent_ndims(space.get());
   if (rank < 0) fail("get rank of '" + name + "'");
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
-  if (rank > 0 && H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0)
-    fail("get dims of '" + name + "'");
+  if (rank > 0 && H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) < 0) fail("get dims of '" + name + "'");
   return dims;
 }
 
@@ -175,12 +173,11 @@ std::vector<T> read_dataset(hid_t loc, const std::string& name, hid_t mem_type,
   return values;
 }
 
-inline void write_attribute(hid_t loc, const std::string& name, hid_t mem_type, hid_t file_type,
-                            const void* value) {
+inline void write_attribute(hid_t loc, const std::string& name, hid_t mem_type, hid_t file_type, const void* value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose, "create scalar dataspace");
   if (H5Aexists(loc, name.c_str()) > 0) check(H5Adelete(loc, name.c_str()), "replace attribute '" + name + "'");
-  Handle attr(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-              H5Aclose, "create attribute '" + name + "'");
+  Handle attr(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+              "create attribute '" + name + "'");
   check(H5Awrite(attr.get(), mem_type, value), "write attribute '" + name + "'");
 }
 inline void write_attribute(hid_t loc, const std::string& name, double v) {
@@ -209,11 +206,10 @@ inline void write_text_dataset(hid_t loc, const std::string& name, const std::st
   check(H5Tset_size(type.get(), text.empty() ? 1 : text.size()), "size string type");
   check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "pad string type");
   Handle space(H5Screate(H5S_SCALAR), H5Sclose, "create scalar dataspace");
-  Handle set(H5Dcreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-             H5Dclose, "create dataset '" + name + "'");
+  Handle set(H5Dcreate2(loc, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
+             "create dataset '" + name + "'");
   const std::string padded = text.empty() ? std::string(1, '\0') : text;
-  check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()),
-        "write dataset '" + name + "'");
+  check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()), "write dataset '" + name + "'");
   write_attribute(set.get(), "length", static_cast<long long>(text.size()));
 }
 
@@ -223,8 +219,7 @@ inline std::string read_text_dataset(hid_t loc, const std::string& name) {
   if (H5Tget_class(type.get()) != H5T_STRING) throw std::runtime_error("HDF5: '" + name + "' is not a string");
   const std::size_t size = H5Tget_size(type.get());
   std::string text(size, '\0');
-  check(H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()),
-        "read dataset '" + name + "'");
+  check(H5Dread(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()), "read dataset '" + name + "'");
   const auto length = read_attribute<long long>(set.get(), "length", H5T_NATIVE_LLONG);
   if (length < 0 || static_cast<std::size_t>(length) > size)
     throw std::runtime_error("HDF5: '" + name + "' has an inconsistent length");

@@ -115,8 +115,7 @@ void SnapshotWriter::create_file() {
   h5::QuietErrors quiet;
   const std::string path = h5_path();
   auto fapl = h5::file_access(true);
-  h5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose,
-                  "create '" + path + "'");
+  h5::Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose, "create '" + path + "'");
   h5::write_attribute(file.get(), "box", box_L_);
   h5::write_attribute(file.get(), "cells", cells_);
   h5::write_attribute(file.get(), "format_version", kFormatVersion);
@@ -146,10 +145,10 @@ void SnapshotWriter::create_file() {
 void SnapshotWriter::reopen_file() {
   h5::QuietErrors quiet;
   const std::string path = h5_path();
-  const hid_t id = [&] {
-    auto fapl = h5::file_access(true);
-    return H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get());
-  }();
+  auto fapl = h5::file_access(true);
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get());
+  const std::string why = id < 0 ? h5::error_detail() : "";  // before another HDF5 call clears it
+  fapl.reset();
   if (id < 0) {
     // Keep the damaged file for inspection and start over; the checkpoint,
     // not this file, carries the state the run resumes from.
@@ -157,7 +156,7 @@ void SnapshotWriter::reopen_file() {
     for (int k = 1; ::access(aside.c_str(), F_OK) == 0; ++k) aside = path + ".unreadable" + std::to_string(k);
     if (std::rename(path.c_str(), aside.c_str()) != 0)
       throw std::runtime_error("'" + path + "' does not open as HDF5 and cannot be moved aside");
-    notice_ = "'" + path + "' did not open as HDF5 (" + h5::error_detail() + "); moved it to '" + aside +
+    notice_ = "'" + path + "' did not open as HDF5 (" + why + "); moved it to '" + aside +
               "' and started a new snapshot file";
     create_file();
     return;
@@ -188,8 +187,7 @@ void SnapshotWriter::reopen_file() {
     h5::check(H5Ldelete(snapshots.get(), name.c_str(), H5P_DEFAULT), "remove incomplete frame " + name);
     ++removed;
   }
-  if (removed > 0)
-    notice_ = "removed " + std::to_string(removed) + " incomplete frame(s) from '" + path + "'";
+  if (removed > 0) notice_ = "removed " + std::to_string(removed) + " incomplete frame(s) from '" + path + "'";
   snapshots.reset();
   close_file(file, path);
 }
@@ -206,6 +204,15 @@ void SnapshotWriter::append(const SnapshotFrame& f) {
     // Left over from an append that failed part-way (say, a full disk): replace it.
     if (H5Lexists(snapshots.get(), name.c_str(), H5P_DEFAULT) > 0)
       h5::check(H5Ldelete(snapshots.get(), name.c_str(), H5P_DEFAULT), "replace frame " + name);
+    // The Polyvertex connectivity 0..n-1 (the Xdmf3 readers make no vertex
+    // cells without it), one shared dataset per particle count.
+    const std::string vertices = "grid/polyvertex_" + std::to_string(f.n);
+    if (H5Lexists(file.get(), "grid", H5P_DEFAULT) <= 0) h5::create_group(file.get(), "grid");
+    if (H5Lexists(file.get(), vertices.c_str(), H5P_DEFAULT) <= 0) {
+      std::vector<int> iota(static_cast<std::size_t>(f.n));
+      for (int i = 0; i < f.n; ++i) iota[static_cast<std::size_t>(i)] = i;
+      h5::write_dataset(file.get(), vertices, H5T_NATIVE_INT, H5T_STD_I32LE, {static_cast<hsize_t>(f.n)}, iota.data());
+    }
     h5::Handle frame = h5::create_group(snapshots.get(), name);
     h5::write_attribute(frame.get(), "time", f.time);
     h5::write_attribute(frame.get(), "tGphi", f.tGphi);
@@ -271,7 +278,9 @@ std::string SnapshotWriter::xdmf_text(const std::string& h5_name, const std::vec
       const std::string n = std::to_string(fr.n);
       x << "   <Grid Name=\"particles_" << frame_name(fr.index) << "\" GridType=\"Uniform\">\n"
         << "    <Time Value=\"" << fmt_double(fr.time) << "\"/>\n"
-        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
+        << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">\n"
+        << "     " << item(n, "Int", 4, "/grid/polyvertex_" + n) << "\n"
+        << "    </Topology>\n"
         << "    <Geometry GeometryType=\"XYZ\">\n"
         << "     " << item(n + " 3", "Float", 8, base + "position") << "\n"
         << "    </Geometry>\n";
@@ -318,8 +327,6 @@ std::string SnapshotWriter::xdmf_text(const std::string& h5_name, const std::vec
   return x.str();
 }
 
-void SnapshotWriter::write_xdmf() const {
-  write_text_atomic(xdmf_path(), xdmf_text("snapshots.h5", frames_, cells_));
-}
+void SnapshotWriter::write_xdmf() const { write_text_atomic(xdmf_path(), xdmf_text("snapshots.h5", frames_, cells_)); }
 
 }  // namespace coagflow::io

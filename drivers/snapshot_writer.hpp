@@ -12,6 +12,8 @@
 //                    (nx x ny x nz), float64, cell centres; only when cells > 0
 //   /grid/cell_centres (nx x ny x nz x 3)  added: the cell-centre coordinates,
 //                    the XDMF geometry of the fluid (written once)
+//   /grid/polyvertex_<N> (N, int32 0..N-1)  added: the XDMF connectivity of
+//                    the particles, one per particle count that occurs
 // Fluid arrays are indexed [i][j][k] with i along x, j along y, k along z
 // (k fastest), so f["fluid/velocity"][i, j, k, 0] is u_x at cell (i, j, k).
 //
@@ -27,7 +29,9 @@
 // contours do not care.) Particles are a Polyvertex grid with interleaved XYZ
 // geometry (VTK/ParaView and VisIt read that; they mishandle VXVYVZ for
 // points). Particles and fluid are two temporal collections with the same
-// Time values (time in s), so ParaView shows them as two blocks.
+// Time values (time in s), so ParaView shows them as two blocks. Checked
+// with ParaView 5.11 (XDMF Reader and both Xdmf3 readers): every particle
+// value and every fluid value lands at its own position, all time steps.
 //
 // What a kill leaves: each append() opens the file, writes one frame with
 // HDF5's metadata held in memory (no cache evictions), and closes it, which
@@ -51,11 +55,11 @@ namespace coagflow::io {
 struct SnapshotFrame {
   double time = 0, tGphi = 0;
   long long step = 0;
-  int n = 0;                                                  // particles
+  int n = 0;                                                 // particles
   std::vector<double> position, velocity, angular_velocity;  // n*3, row-major
-  std::vector<double> radius;                                 // n
-  std::vector<int> cluster_id, wall_attached;                 // n
-  int cells = 0;  // fluid cells per side (0 = no fluid fields)
+  std::vector<double> radius;                                // n
+  std::vector<int> cluster_id, wall_attached;                // n
+  int cells = 0;                                             // fluid cells per side (0 = no fluid fields)
   // cells^3 * 3, index ((i*c + j)*c + k)*3 + comp, i along x, j along y, k along z
   std::vector<double> fluid_velocity;
   std::vector<double> fluid_pressure, fluid_volume_fraction;  // cells^3, index (i*c + j)*c + k

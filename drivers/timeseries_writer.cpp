@@ -75,8 +75,7 @@ std::string TimeseriesWriter::format_value(double v) {
   return buf;
 }
 
-TimeseriesWriter::TimeseriesWriter(const std::string& path, const std::vector<std::string>& columns,
-                                   bool resume)
+TimeseriesWriter::TimeseriesWriter(const std::string& path, const std::vector<std::string>& columns, bool resume)
     : path_(path), columns_(columns) {
   if (columns_.empty()) throw std::invalid_argument("TimeseriesWriter: no columns for '" + path + "'");
   for (const auto& c : columns_)
@@ -84,9 +83,10 @@ TimeseriesWriter::TimeseriesWriter(const std::string& path, const std::vector<st
       throw std::invalid_argument("TimeseriesWriter: column name '" + c + "' is empty or holds , \" or a newline");
   const std::string header = join_header(columns_);
 
-  const bool keep = resume && ::access(path.c_str(), F_OK) == 0;
+  // Resume keeps the file unless there is none (or it is empty: nothing to keep).
+  std::string text;
+  const bool keep = resume && ::access(path.c_str(), F_OK) == 0 && !(text = read_whole(path)).empty();
   if (keep) {
-    std::string text = read_whole(path);
     const auto eol = text.find('\n');
     const std::string found = text.substr(0, eol);
     if (found != header)

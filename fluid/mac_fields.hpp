@@ -31,30 +31,30 @@ struct VoidFraction {
   Grid g;
   RealView phi;
 
-  KOKKOS_INLINE_FUNCTION Real cell(int i, int j, int k) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real cell(int i, int j, int k) const {
     return Real(1) - phi(g.cell(i, g.clamp_row(j), k));
   }
   // x-face (i dx, (j+½)dx, (k+½)dx): cells i-1 and i.
-  KOKKOS_INLINE_FUNCTION Real xface(int i, int j, int k) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real xface(int i, int j, int k) const {
     return Real(0.5) * (cell(i - 1, j, k) + cell(i, j, k));
   }
   // y-face ((i+½)dx, j dx, (k+½)dx), j in [0, n]: cells j-1 and j (clamped).
-  KOKKOS_INLINE_FUNCTION Real yface(int i, int j, int k) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real yface(int i, int j, int k) const {
     return Real(0.5) * (cell(i, j - 1, k) + cell(i, j, k));
   }
-  KOKKOS_INLINE_FUNCTION Real zface(int i, int j, int k) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real zface(int i, int j, int k) const {
     return Real(0.5) * (cell(i, j, k - 1) + cell(i, j, k));
   }
   // z-edge (i dx, j dx, (k+½)dx): cells i-1,i times j-1,j.
-  KOKKOS_INLINE_FUNCTION Real zedge(int i, int j, int k) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real zedge(int i, int j, int k) const {
     return Real(0.25) * (cell(i - 1, j - 1, k) + cell(i, j - 1, k) + cell(i - 1, j, k) + cell(i, j, k));
   }
   // y-edge (i dx, (j+½)dx, k dx): cells i-1,i times k-1,k.
-  KOKKOS_INLINE_FUNCTION Real yedge(int i, int j, int k) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real yedge(int i, int j, int k) const {
     return Real(0.25) * (cell(i - 1, j, k - 1) + cell(i, j, k - 1) + cell(i - 1, j, k) + cell(i, j, k));
   }
   // x-edge ((i+½)dx, j dx, k dx): cells j-1,j times k-1,k.
-  KOKKOS_INLINE_FUNCTION Real xedge(int i, int j, int k) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real xedge(int i, int j, int k) const {
     return Real(0.25) * (cell(i, j - 1, k - 1) + cell(i, j, k - 1) + cell(i, j - 1, k) + cell(i, j, k));
   }
 };

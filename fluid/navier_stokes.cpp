@@ -104,34 +104,33 @@ void viscous_rhs(int component, const Grid& g, const VelocityField& old_field, c
       });
 }
 
-// x-force of the two walls on the fluid, sum of eta phi_v (u_wall - u)/(dx/2) dA,
-// read off the same stencil coefficients the viscous operator uses.
-void wall_forces(const Grid& g, const VoidFraction& vf, const RealView& u, Real eta, Real wall_speed, double& top,
-                 double& bottom) {
+// Tangential force of the two walls on the fluid (component 0: x from u,
+// 2: z from w), sum of eta phi_v (u_wall - u)/(dx/2) dA, read off the same
+// stencil coefficients the viscous operator uses.
+void wall_forces(int component, const Grid& g, const VoidFraction& vf, const RealView& vel, Real eta,
+                 Real wall_speed, double& top, double& bottom) {
   const Grid gr = g;
   const VoidFraction v = vf;
-  const double area = double(g.dx) * g.dx * g.dx;  // c[m] carries 1/dx^2; times V_cell = dx^2 * dx
+  const double volume = g.cell_volume();  // c[m] carries eta phi_v / dx^2; times dx^3 = flux * dA
   double t = 0, b = 0;
   Kokkos::parallel_reduce(
       "coagflow::fluid_wall_force", Kokkos::RangePolicy<ExecSpace>(0, g.n * g.n),
       KOKKOS_LAMBDA(int ik, double& acc) {
-        const int i = ik / gr.n, k = ik % gr.n;
-        const int hi = gr.cell(i, gr.n - 1, k);
-        const VelocityStencil sh = velocity_stencil(0, hi, gr, v, eta, wall_speed);
-        acc += double(sh.c[3]) * (double(sh.wall_value[3]) - double(u(hi)));
+        const int hi = gr.cell(ik / gr.n, gr.n - 1, ik % gr.n);
+        const VelocityStencil s = velocity_stencil(component, hi, gr, v, eta, wall_speed);
+        acc += double(s.c[3]) * (double(s.wall_value[3]) - double(vel(hi)));
       },
       t);
   Kokkos::parallel_reduce(
       "coagflow::fluid_wall_force", Kokkos::RangePolicy<ExecSpace>(0, g.n * g.n),
       KOKKOS_LAMBDA(int ik, double& acc) {
-        const int i = ik / gr.n, k = ik % gr.n;
-        const int lo = gr.cell(i, 0, k);
-        const VelocityStencil sl = velocity_stencil(0, lo, gr, v, eta, wall_speed);
-        acc += double(sl.c[2]) * (double(sl.wall_value[2]) - double(u(lo)));
+        const int lo = gr.cell(ik / gr.n, 0, ik % gr.n);
+        const VelocityStencil s = velocity_stencil(component, lo, gr, v, eta, wall_speed);
+        acc += double(s.c[2]) * (double(s.wall_value[2]) - double(vel(lo)));
       },
       b);
-  top = t * area;
-  bottom = b * area;
+  top = t * volume;
+  bottom = b * volume;
 }
 
 // max |div(phi_v^{n+1} u) + (phi_v^{n+1} - phi_v^n)/dt| over the cells.
@@ -159,8 +158,10 @@ FluidSolver::FluidSolver(FluidParams p) : params_(p), grid_(make_grid(p.L, p.n))
     const int size = c == 1 ? ny : nc;
     rhs_[c] = RealView("coagflow::fluid_rhs", size);
     inv_diag_[c] = RealView("coagflow::fluid_inv_diag", size);
+    coef_[c] = StencilView("coagflow::fluid_viscous_stencil", size);
   }
   inv_diag_p_ = RealView("coagflow::fluid_inv_diag_p", nc);
+  coef_p_ = StencilView("coagflow::fluid_pressure_stencil", nc);
   rhs_p_ = RealView("coagflow::fluid_rhs_p", nc);
   dp_ = RealView("coagflow::fluid_dp", nc);
   vort_x_ = RealView("coagflow::fluid_vorticity_x", ny);
@@ -171,9 +172,11 @@ FluidSolver::FluidSolver(FluidParams p) : params_(p), grid_(make_grid(p.L, p.n))
   set_linear_profile();
 }
 
-void FluidSolver::update_wall_forces(const RealView& u) {
-  detail::wall_forces(grid_, VoidFraction{grid_, f_.phi}, u, Real(params_.viscosity), Real(params_.wall_speed),
-                      top_force_, bottom_force_);
+void FluidSolver::update_wall_forces() {
+  const VoidFraction vf{grid_, f_.phi};
+  const Real eta = Real(params_.viscosity), U = Real(params_.wall_speed);
+  detail::wall_forces(0, grid_, vf, f_.u, eta, U, top_force_, bottom_force_);
+  detail::wall_forces(2, grid_, vf, f_.w, eta, U, top_force_z_, bottom_force_z_);
 }
 
 void FluidSolver::set_linear_profile() {
@@ -189,7 +192,7 @@ void FluidSolver::set_linear_profile() {
   Kokkos::deep_copy(f_.v, Real(0));
   Kokkos::deep_copy(f_.w, Real(0));
   Kokkos::deep_copy(f_.p, Real(0));
-  update_wall_forces(f_.u);
+  update_wall_forces();
 }
 
 void FluidSolver::set_rest() {
@@ -197,7 +200,7 @@ void FluidSolver::set_rest() {
   Kokkos::deep_copy(f_.v, Real(0));
   Kokkos::deep_copy(f_.w, Real(0));
   Kokkos::deep_copy(f_.p, Real(0));
-  update_wall_forces(f_.u);
+  update_wall_forces();
 }
 
 void FluidSolver::deposit_volume_fraction(const Particles& P) {
@@ -226,11 +229,11 @@ void FluidSolver::step(double dt) {
   for (int comp = 0; comp < 3; ++comp) detail::viscous_rhs(comp, g, old_field, vf_new, f_.p, f_.force, c, rhs_[comp]);
   const RealView vel[3] = {f_.u, f_.v, f_.w};
   for (int comp = 0; comp < 3; ++comp) {
-    ViscousOperator op{g, vf_new, c.eta, Real(params_.density / dt), c.wall_speed, comp, inv_diag_[comp]};
-    op.build_diagonal();
+    ViscousOperator op{g, vf_new, c.eta, Real(params_.density / dt), c.wall_speed, comp, inv_diag_[comp], coef_[comp]};
+    op.prepare();
     stats_.viscous[comp] = solve_pcg(op, vel[comp], rhs_[comp], comp == 1 ? ws_yfaces_ : ws_cells_, params_.viscous_solver);
   }
-  update_wall_forces(f_.u);
+  update_wall_forces();
 
   // 2. Projection: -div(phi_v grad dp) = -(rho/dt) (div(phi_v u*) + d phi_v/dt).
   const detail::VelocityField star{g, vf_new, f_.u, f_.v, f_.w};
@@ -245,8 +248,8 @@ void FluidSolver::step(double dt) {
           rhs(idx) = -rho_dt * (star.divergence(i, j, k) - (phi(idx) - phi_prev(idx)) * inv_dt);
         });
   }
-  PressureOperator pop{g, vf_new, inv_diag_p_};
-  pop.build_diagonal();
+  PressureOperator pop{g, vf_new, inv_diag_p_, coef_p_};
+  pop.prepare();
   Kokkos::deep_copy(dp_, Real(0));
   stats_.pressure = solve_pcg(pop, dp_, rhs_p_, ws_cells_, params_.pressure_solver, true);
 
@@ -414,7 +417,7 @@ void FluidSolver::set_state(const FluidState& s) {
   from_host_vector(s.phi, f_.phi);
   from_host_vector(s.phi_prev, f_.phi_prev);
   volume_fraction_set_ = s.volume_fraction_set;
-  update_wall_forces(f_.u);
+  update_wall_forces();
 }
 
 }  // namespace coagflow::fluid

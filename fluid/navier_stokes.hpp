@@ -14,6 +14,7 @@
 #include "fluid/coupling.hpp"
 #include "fluid/linear_solvers.hpp"
 #include "fluid/mac_fields.hpp"
+#include "fluid/operators.hpp"
 
 namespace coagflow::fluid {
 
@@ -64,6 +65,9 @@ class FluidSolver {
   // implicit solve (or of the current field before any step).
   double top_wall_force_x() const { return top_force_; }
   double bottom_wall_force_x() const { return bottom_force_; }
+  // z-forces of the walls on the fluid (non-zero once w != 0 near a wall).
+  double top_wall_force_z() const { return top_force_z_; }
+  double bottom_wall_force_z() const { return bottom_force_z_; }
   double max_divergence() const { return max_div_after_; }
   double max_divergence_before_projection() const { return max_div_before_; }
   const FluidStepStats& last_step_stats() const { return stats_; }
@@ -83,7 +87,7 @@ class FluidSolver {
   void set_state(const FluidState& s);
 
  private:
-  void update_wall_forces(const RealView& u);
+  void update_wall_forces();
   StaggeredSampler sampler(const RealView& data, int component) const;
 
   FluidParams params_;
@@ -91,10 +95,11 @@ class FluidSolver {
   MacFields f_;
   Vec3 body_force_{};
   bool volume_fraction_set_ = false;
-  double top_force_ = 0, bottom_force_ = 0, max_div_before_ = 0, max_div_after_ = 0;
+  double top_force_ = 0, bottom_force_ = 0, top_force_z_ = 0, bottom_force_z_ = 0, max_div_before_ = 0, max_div_after_ = 0;
   FluidStepStats stats_;
   // Work arrays, allocated once.
   RealView rhs_[3], inv_diag_[3], inv_diag_p_, rhs_p_, dp_;
+  StencilView coef_[3], coef_p_;
   RealView vort_x_, vort_y_, vort_z_;
   CGWorkspace ws_cells_, ws_yfaces_;
 };

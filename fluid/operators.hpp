@@ -72,39 +72,49 @@ KOKKOS_INLINE_FUNCTION VelocityStencil velocity_stencil(int component, int idx, 
   return s;
 }
 
+using StencilView = Kokkos::View<Real* [7], Kokkos::LayoutRight, MemSpace>;
+
+// The operators evaluate their stencils once per step (prepare) into
+// coefficient arrays: column 0 the diagonal, 1..6 the couplings to the six
+// neighbours of Grid::neighbours (0 where the neighbour is a wall).
 struct ViscousOperator {
   Grid g;
   VoidFraction vf;
   Real eta = 0, rho_over_dt = 0, wall_speed = 0;
   int component = 0;
   RealView inverse_diagonal;
+  StencilView coef;
 
   int size() const { return component == 1 ? g.yfaces() : g.cells(); }
+  int rows() const { return component == 1 ? g.n + 1 : g.n; }
 
-  void build_diagonal() const {
+  void prepare() const {
     const ViscousOperator op = *this;
-    const RealView inv = inverse_diagonal;
     Kokkos::parallel_for(
-        "coagflow::fluid_viscous_diagonal", Kokkos::RangePolicy<ExecSpace>(0, size()), KOKKOS_LAMBDA(int idx) {
+        "coagflow::fluid_viscous_prepare", Kokkos::RangePolicy<ExecSpace>(0, size()), KOKKOS_LAMBDA(int idx) {
           const VelocityStencil s = velocity_stencil(op.component, idx, op.g, op.vf, op.eta, op.wall_speed);
           Real d = s.fixed ? Real(1) : op.rho_over_dt * s.mass;
-          for (int m = 0; m < 6; ++m) d += s.c[m];
-          inv(idx) = Real(1) / d;
+          for (int m = 0; m < 6; ++m) {
+            d += s.c[m];
+            op.coef(idx, 1 + m) = s.nb[m] >= 0 ? s.c[m] : Real(0);
+          }
+          op.coef(idx, 0) = d;
+          op.inverse_diagonal(idx) = Real(1) / d;
         });
   }
 
   void apply(const RealView& in, const RealView& out) const {
-    const ViscousOperator op = *this;
+    const Grid gr = g;
+    const StencilView cf = coef;
+    const int ny = rows();
     Kokkos::parallel_for(
         "coagflow::fluid_viscous_apply", Kokkos::RangePolicy<ExecSpace>(0, size()), KOKKOS_LAMBDA(int idx) {
-          const VelocityStencil s = velocity_stencil(op.component, idx, op.g, op.vf, op.eta, op.wall_speed);
-          const Real u = in(idx);
-          if (s.fixed) {
-            out(idx) = u;
-            return;
-          }
-          Real r = op.rho_over_dt * s.mass * u;
-          for (int m = 0; m < 6; ++m) r += s.c[m] * (u - (s.nb[m] >= 0 ? in(s.nb[m]) : Real(0)));
+          const int k = idx % gr.n, q = idx / gr.n;
+          const int j = q % ny, i = q / ny;
+          int nb[6];
+          gr.neighbours(i, j, k, ny, nb);
+          Real r = cf(idx, 0) * in(idx);
+          for (int m = 0; m < 6; ++m) r -= cf(idx, 1 + m) * in(nb[m]);
           out(idx) = r;
         });
   }
@@ -134,27 +144,34 @@ struct PressureOperator {
   Grid g;
   VoidFraction vf;
   RealView inverse_diagonal;
+  StencilView coef;
 
-  void build_diagonal() const {
+  void prepare() const {
     const PressureOperator op = *this;
-    const RealView inv = inverse_diagonal;
     Kokkos::parallel_for(
-        "coagflow::fluid_pressure_diagonal", Kokkos::RangePolicy<ExecSpace>(0, g.cells()), KOKKOS_LAMBDA(int idx) {
+        "coagflow::fluid_pressure_prepare", Kokkos::RangePolicy<ExecSpace>(0, g.cells()), KOKKOS_LAMBDA(int idx) {
           const PressureStencil s = pressure_stencil(idx, op.g, op.vf);
           Real d = 0;
-          for (int m = 0; m < 6; ++m) d += s.c[m];
-          inv(idx) = d > 0 ? Real(1) / d : Real(0);
+          for (int m = 0; m < 6; ++m) {
+            d += s.c[m];
+            op.coef(idx, 1 + m) = s.c[m];
+          }
+          op.coef(idx, 0) = d;
+          op.inverse_diagonal(idx) = d > 0 ? Real(1) / d : Real(0);
         });
   }
 
   void apply(const RealView& in, const RealView& out) const {
-    const PressureOperator op = *this;
+    const Grid gr = g;
+    const StencilView cf = coef;
     Kokkos::parallel_for(
         "coagflow::fluid_pressure_apply", Kokkos::RangePolicy<ExecSpace>(0, g.cells()), KOKKOS_LAMBDA(int idx) {
-          const PressureStencil s = pressure_stencil(idx, op.g, op.vf);
-          const Real p = in(idx);
-          Real r = 0;
-          for (int m = 0; m < 6; ++m) r += s.c[m] * (p - in(s.nb[m]));
+          const int k = idx % gr.n, q = idx / gr.n;
+          const int j = q % gr.n, i = q / gr.n;
+          int nb[6];
+          gr.neighbours(i, j, k, gr.n, nb);
+          Real r = cf(idx, 0) * in(idx);
+          for (int m = 0; m < 6; ++m) r -= cf(idx, 1 + m) * in(nb[m]);
           out(idx) = r;
         });
   }

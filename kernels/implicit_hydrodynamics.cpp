@@ -1,139 +1,208 @@
 #include "kernels/implicit_hydrodynamics.hpp"
 
+#include <limits>
+
 namespace coagflow {
+
+namespace {
+
+// z = D r with D the inverse of the symmetric 3x3 diagonal block.
+template <class Blocks>
+KOKKOS_INLINE_FUNCTION Vec3 block_solve(const Blocks& D, int i, Vec3 r) {
+  return Vec3(D(i, 0) * r.x + D(i, 3) * r.y + D(i, 4) * r.z, D(i, 3) * r.x + D(i, 1) * r.y + D(i, 5) * r.z,
+              D(i, 4) * r.x + D(i, 5) * r.y + D(i, 2) * r.z);
+}
+
+}  // namespace
+
+ResistanceOperator ImplicitHydrodynamics::make_operator(const Particles& P, const NeighborList& nl,
+                                                        const LubricationLinks& links, const WallLubrication& wl,
+                                                        Real viscosity, Real dt) {
+  ResistanceOperator A;
+  A.mass = P.mass;
+  A.radius = P.radius;
+  A.offsets = nl.offsets;
+  A.neighbors = nl.neighbors;
+  A.c = links.coefficient;
+  A.n = links.normal;
+  A.c_lower = wl.lower;
+  A.c_upper = wl.upper;
+  A.viscosity = viscosity;
+  A.dt = dt;
+  return A;
+}
 
 void ImplicitHydrodynamics::apply(const Particles& P, const NeighborList& nl, const LubricationLinks& links,
                                   const WallLubrication& wl, Real viscosity, Real dt, const VecView& in,
                                   const VecView& out) const {
-  auto mass = P.mass;
-  auto R = P.radius;
-  auto offsets = nl.offsets;
-  auto nbr = nl.neighbors;
-  auto c = links.coefficient;
-  auto nn = links.normal;
-  auto clo = wl.lower;
-  auto cup = wl.upper;
+  const ResistanceOperator A = make_operator(P, nl, links, wl, viscosity, dt);
   Kokkos::parallel_for(
-      "coagflow::implicit_apply", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
-        const Vec3 pi = load3(in, i);
-        Vec3 out_i = (mass(i) / dt + law::stokes_drag_coefficient(viscosity, R(i))) * pi;
-        for (int k = offsets(i); k < offsets(i + 1); ++k) {
-          if (c(k) == Real(0)) continue;
-          const Vec3 n = load3(nn, k);
-          out_i += (c(k) * coagflow::dot(n, pi - load3(in, nbr(k)))) * n;
-        }
-        out_i.y += (clo(i) + cup(i)) * pi.y;
-        store3(out, i, out_i);
-      });
+      "coagflow::implicit_apply", Kokkos::RangePolicy<ExecSpace>(0, P.n),
+      KOKKOS_LAMBDA(int i) { store3(out, i, A.row(i, in)); });
 }
 
-Real ImplicitHydrodynamics::dot(const VecView& a, const VecView& b) const {
-  Real s = 0;
-  Kokkos::parallel_reduce(
-      "coagflow::implicit_dot", Kokkos::RangePolicy<ExecSpace>(0, n_),
-      KOKKOS_LAMBDA(int i, Real& acc) { acc += a(i, 0) * b(i, 0) + a(i, 1) * b(i, 1) + a(i, 2) * b(i, 2); }, s);
-  return s;
-}
-
-void ImplicitHydrodynamics::precondition(const VecView& in, const VecView& out) const {
-  auto D = block_inv_;
-  Kokkos::parallel_for(
-      "coagflow::implicit_precondition", Kokkos::RangePolicy<ExecSpace>(0, n_), KOKKOS_LAMBDA(int i) {
-        const Real a = in(i, 0), b = in(i, 1), c = in(i, 2);
-        out(i, 0) = D(i, 0) * a + D(i, 3) * b + D(i, 4) * c;
-        out(i, 1) = D(i, 3) * a + D(i, 1) * b + D(i, 5) * c;
-        out(i, 2) = D(i, 4) * a + D(i, 5) * b + D(i, 2) * c;
-      });
-}
-
-ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const NeighborList& nl,
-                                                 const LubricationLinks& links, const WallLubrication& wl,
-                                                 Real viscosity, const FlowAtParticles& flow, Real dt, Real tolerance,
-                                                 int max_iterations) {
+// Right-hand side, the inverse diagonal blocks, and the rotation update
+// (diagonal: fluid torque only). Returns the number of active pair links.
+int ImplicitHydrodynamics::setup(const Particles& P, const ResistanceOperator& A, const FlowAtParticles& flow,
+                                 Real& bnorm2) {
   auto x = P.x;
   auto v = P.v;
   auto om = P.omega;
-  auto mass = P.mass;
   auto inertia = P.inertia;
-  auto R = P.radius;
   auto F = P.force;
   auto T = P.torque;
-  auto offsets = nl.offsets;
-  auto c = links.coefficient;
-  auto nn = links.normal;
-  auto clo = wl.lower;
-  auto cup = wl.upper;
   auto rhs = rhs_;
   auto D = block_inv_;
   const FlowAtParticles fl = flow;
-
-  // Right-hand side, 3x3 block-diagonal preconditioner, and the rotation
-  // update (diagonal: fluid torque only).
-  Kokkos::parallel_for(
-      "coagflow::implicit_setup", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
-        const Real cd = law::stokes_drag_coefficient(viscosity, R(i));
-        const Real m_dt = mass(i) / dt;
-        const Vec3 uf = fl.velocity(i, x(i, 1));
-        store3(rhs, i, m_dt * load3(v, i) + load3(F, i) + cd * uf);
+  int links = 0;
+  Real b2 = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::implicit_setup", Kokkos::RangePolicy<ExecSpace>(0, P.n),
+      KOKKOS_LAMBDA(int i, int& nlinks, Real& bb) {
+        const Real Ri = A.radius(i);
+        const Real cd = law::stokes_drag_coefficient(A.viscosity, Ri);
+        const Real m_dt = A.mass(i) / A.dt;
+        const Vec3 b = m_dt * load3(v, i) + load3(F, i) + cd * fl.velocity(i, x(i, 1));
+        store3(rhs, i, b);
+        bb += dot(b, b);
         Real Axx = m_dt + cd, Ayy = Axx, Azz = Axx, Axy = 0, Axz = 0, Ayz = 0;
-        for (int k = offsets(i); k < offsets(i + 1); ++k) {
-          if (c(k) == Real(0)) continue;
-          const Vec3 n = load3(nn, k);
-          Axx += c(k) * n.x * n.x; Ayy += c(k) * n.y * n.y; Azz += c(k) * n.z * n.z;
-          Axy += c(k) * n.x * n.y; Axz += c(k) * n.x * n.z; Ayz += c(k) * n.y * n.z;
+        for (int k = A.offsets(i); k < A.offsets(i + 1); ++k) {
+          const Real c = A.c(k);
+          if (c == Real(0)) continue;
+          ++nlinks;
+          const Vec3 n = load3(A.n, k);
+          Axx += c * n.x * n.x; Ayy += c * n.y * n.y; Azz += c * n.z * n.z;
+          Axy += c * n.x * n.y; Axz += c * n.x * n.z; Ayz += c * n.y * n.z;
         }
-        Ayy += clo(i) + cup(i);
-        // Inverse of the symmetric 3x3 block by its adjugate.
+        Ayy += A.c_lower(i) + A.c_upper(i);
+        // Inverse of the symmetric 3x3 block by its adjugate (the block is
+        // SPD: m/dt > 0 plus positive semi-definite links).
         const Real cxx = Ayy * Azz - Ayz * Ayz, cyy = Axx * Azz - Axz * Axz, czz = Axx * Ayy - Axy * Axy;
         const Real cxy = Axz * Ayz - Axy * Azz, cxz = Axy * Ayz - Axz * Ayy, cyz = Axy * Axz - Axx * Ayz;
         const Real inv_det = Real(1) / (Axx * cxx + Axy * cxy + Axz * cxz);
         D(i, 0) = cxx * inv_det; D(i, 1) = cyy * inv_det; D(i, 2) = czz * inv_det;
         D(i, 3) = cxy * inv_det; D(i, 4) = cxz * inv_det; D(i, 5) = cyz * inv_det;
         // Rotation: (I/dt + c_r) Omega = I Omega/dt + M + c_r omega_f/2.
-        const Real cr = law::rotational_drag_coefficient(viscosity, R(i));
-        const Real I_dt = inertia(i) / dt;
-        const Vec3 Om = (Real(1) / (I_dt + cr)) * (I_dt * load3(om, i) + load3(T, i) + (Real(0.5) * cr) * fl.vort(i));
-        store3(om, i, Om);
-      });
+        const Real cr = law::rotational_drag_coefficient(A.viscosity, Ri);
+        const Real I_dt = inertia(i) / A.dt;
+        store3(om, i, (Real(1) / (I_dt + cr)) * (I_dt * load3(om, i) + load3(T, i) + (Real(0.5) * cr) * fl.vort(i)));
+      },
+      Kokkos::Sum<int>(links), Kokkos::Sum<Real>(b2));
+  bnorm2 = b2;
+  return links;
+}
 
-  // Preconditioned conjugate gradients, warm-started from the old velocity.
-  ImplicitSolveResult res;
-  apply(P, nl, links, wl, viscosity, dt, v, Ap_);
-  auto r = r_, z = z_, p = p_, Ap = Ap_;
+// Without pair links A is block diagonal and D is its exact inverse.
+void ImplicitHydrodynamics::solve_block_diagonal(const Particles& P) {
+  auto v = P.v;
+  auto rhs = rhs_;
+  auto D = block_inv_;
   Kokkos::parallel_for(
-      "coagflow::implicit_residual", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
-        for (int d = 0; d < 3; ++d) r(i, d) = rhs(i, d) - Ap(i, d);
-      });
-  const Real bnorm2 = dot(rhs, rhs);
-  const Real tol2 = tolerance * tolerance * (bnorm2 > 0 ? bnorm2 : Real(1));
-  Real rr = dot(r, r);
-  precondition(r, z);
-  Kokkos::deep_copy(p, z);
-  Real rz = dot(r, z);
+      "coagflow::implicit_block_solve", Kokkos::RangePolicy<ExecSpace>(0, P.n),
+      KOKKOS_LAMBDA(int i) { store3(v, i, block_solve(D, i, load3(rhs, i))); });
+}
+
+// r = b - A v, z = D r, p = z; returns r.r and r.z.
+void ImplicitHydrodynamics::initial_residual(const ResistanceOperator& A, const VecView& v, Real& rr, Real& rz) {
+  auto rhs = rhs_;
+  auto r = r_, z = z_, p = p_;
+  auto D = block_inv_;
+  Real s_rr = 0, s_rz = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::implicit_residual", Kokkos::RangePolicy<ExecSpace>(0, n_),
+      KOKKOS_LAMBDA(int i, Real& a, Real& b) {
+        const Vec3 ri = load3(rhs, i) - A.row(i, v);
+        const Vec3 zi = block_solve(D, i, ri);
+        store3(r, i, ri);
+        store3(z, i, zi);
+        store3(p, i, zi);
+        a += dot(ri, ri);
+        b += dot(ri, zi);
+      },
+      Kokkos::Sum<Real>(s_rr), Kokkos::Sum<Real>(s_rz));
+  rr = s_rr;
+  rz = s_rz;
+}
+
+// Ap = A p; returns p.Ap.
+Real ImplicitHydrodynamics::apply_and_dot(const ResistanceOperator& A) {
+  auto p = p_, Ap = Ap_;
+  Real pAp = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::implicit_apply_dot", Kokkos::RangePolicy<ExecSpace>(0, n_),
+      KOKKOS_LAMBDA(int i, Real& acc) {
+        const Vec3 q = A.row(i, p);
+        store3(Ap, i, q);
+        acc += dot(load3(p, i), q);
+      },
+      pAp);
+  return pAp;
+}
+
+// v += alpha p, r -= alpha Ap, z = D r; returns r.r and r.z.
+void ImplicitHydrodynamics::update(const VecView& v, Real alpha, Real& rr, Real& rz) {
+  auto r = r_, z = z_, p = p_, Ap = Ap_;
+  auto D = block_inv_;
+  Real s_rr = 0, s_rz = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::implicit_update", Kokkos::RangePolicy<ExecSpace>(0, n_),
+      KOKKOS_LAMBDA(int i, Real& a, Real& b) {
+        store3(v, i, load3(v, i) + alpha * load3(p, i));
+        const Vec3 ri = load3(r, i) - alpha * load3(Ap, i);
+        const Vec3 zi = block_solve(D, i, ri);
+        store3(r, i, ri);
+        store3(z, i, zi);
+        a += dot(ri, ri);
+        b += dot(ri, zi);
+      },
+      Kokkos::Sum<Real>(s_rr), Kokkos::Sum<Real>(s_rz));
+  rr = s_rr;
+  rz = s_rz;
+}
+
+void ImplicitHydrodynamics::new_direction(Real beta) {
+  auto z = z_, p = p_;
+  Kokkos::parallel_for(
+      "coagflow::implicit_direction", Kokkos::RangePolicy<ExecSpace>(0, n_),
+      KOKKOS_LAMBDA(int i) { store3(p, i, load3(z, i) + beta * load3(p, i)); });
+}
+
+ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const NeighborList& nl,
+                                                 const LubricationLinks& links, const WallLubrication& wl,
+                                                 Real viscosity, const FlowAtParticles& flow, Real dt, Real tolerance,
+                                                 int max_iterations) {
+  const ResistanceOperator A = make_operator(P, nl, links, wl, viscosity, dt);
+  ImplicitSolveResult res;
+  Real bnorm2 = 0;
+  res.links = setup(P, A, flow, bnorm2);
+  if (res.links == 0 || bnorm2 == Real(0)) {
+    // Block diagonal (or b = 0, whose solution is v = 0 = D b): exact in one kernel.
+    solve_block_diagonal(P);
+    return res;
+  }
+
+  // Preconditioned conjugate gradients, warm-started from the old velocity
+  // (which the system moves only a little per step). Three kernels per
+  // iteration, two of them fused with their reductions.
+  const Real tol = math::max(tolerance, Real(16) * std::numeric_limits<Real>::epsilon());
+  const Real tol2 = tol * tol * bnorm2;
+  auto v = P.v;
+  Real rr = 0, rz = 0;
+  initial_residual(A, v, rr, rz);
   int it = 0;
   while (rr > tol2 && it < max_iterations) {
-    apply(P, nl, links, wl, viscosity, dt, p, Ap);
-    const Real alpha = rz / dot(p, Ap);
-    Kokkos::parallel_for(
-        "coagflow::implicit_update", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
-          for (int d = 0; d < 3; ++d) {
-            v(i, d) += alpha * p(i, d);
-            r(i, d) -= alpha * Ap(i, d);
-          }
-        });
-    rr = dot(r, r);
-    precondition(r, z);
-    const Real rz_new = dot(r, z);
-    const Real beta = rz_new / rz;
-    rz = rz_new;
-    Kokkos::parallel_for(
-        "coagflow::implicit_direction", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
-          for (int d = 0; d < 3; ++d) p(i, d) = z(i, d) + beta * p(i, d);
-        });
+    const Real pAp = apply_and_dot(A);
+    if (!(pAp > Real(0))) break;  // only at round-off level: A is SPD
+    const Real alpha = rz / pAp;
+    const Real rz_old = rz;
+    update(v, alpha, rr, rz);
     ++it;
+    if (rr <= tol2) break;
+    new_direction(rz / rz_old);
   }
   res.iterations = it;
-  res.relative_residual = bnorm2 > 0 ? math::sqrt(rr / bnorm2) : Real(0);
+  res.relative_residual = math::sqrt(rr / bnorm2);
+  res.converged = rr <= tol2;
   return res;
 }
 

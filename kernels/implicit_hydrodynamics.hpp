@@ -7,8 +7,13 @@
 // explicit forces of the step, the new velocity solves
 //   (m/dt + c_d) v_i + sum_j c_ij n n.(v_i - v_j) + c_w,i (v_i.y) y
 //       = m v_i/dt + F_other,i + c_d u_f,i
-// a sparse symmetric positive definite system, solved matrix-free with
+// a sparse symmetric positive definite system (c >= 0, and both entries of a
+// pair carry the same c and the same n n^T), solved matrix-free with
 // block-Jacobi preconditioned conjugate gradients. Rotation is diagonal.
+//
+// The 3x3 diagonal blocks hold the mass, drag, wall and the diagonal part of
+// every pair link, so without pair links the preconditioner is the exact
+// inverse: the solve is then a single kernel and no CG iteration runs.
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
@@ -20,8 +25,34 @@
 namespace coagflow {
 
 struct ImplicitSolveResult {
-  int iterations = 0;
-  Real relative_residual = 0;
+  int iterations = 0;          // CG iterations (0: no pair links, solved directly)
+  Real relative_residual = 0;  // |b - A v| / |b| at exit
+  bool converged = true;       // false if max_iterations stopped CG first
+  int links = 0;               // active pair-lubrication entries (twice the pairs)
+};
+
+// The translational resistance operator A, one row at a time, as a small
+// value type that kernels capture by copy.
+struct ResistanceOperator {
+  RealView mass, radius;
+  Kokkos::View<int*, MemSpace> offsets, neighbors;
+  RealView c;         // pair link coefficient per neighbour entry
+  VecView n;          // pair link normal per neighbour entry
+  RealView c_lower, c_upper;  // wall links per particle
+  Real viscosity = 0, dt = 0;
+
+  KOKKOS_INLINE_FUNCTION Vec3 row(int i, const VecView& in) const {
+    const Vec3 pi = load3(in, i);
+    Vec3 out = (mass(i) / dt + law::stokes_drag_coefficient(viscosity, radius(i))) * pi;
+    for (int k = offsets(i); k < offsets(i + 1); ++k) {
+      const Real ck = c(k);
+      if (ck == Real(0)) continue;
+      const Vec3 nk = load3(n, k);
+      out += (ck * coagflow::dot(nk, pi - load3(in, neighbors(k)))) * nk;
+    }
+    out.y += (c_lower(i) + c_upper(i)) * pi.y;
+    return out;
+  }
 };
 
 class ImplicitHydrodynamics {
@@ -32,18 +63,28 @@ class ImplicitHydrodynamics {
 
   // P.force / P.torque hold every force except drag, fluid torque and normal
   // lubrication. Overwrites P.v and P.omega with the new velocities.
+  // tolerance: relative residual |b - A v| <= tolerance |b| (raised to a few
+  // machine epsilons of Real, so float builds do not spin to the cap).
   ImplicitSolveResult solve(const Particles& P, const NeighborList& nl, const LubricationLinks& links,
                             const WallLubrication& wl, Real viscosity, const FlowAtParticles& flow, Real dt,
                             Real tolerance, int max_iterations);
 
-  // Public because CUDA extended lambdas may not live in private members.
+  // out = A in (for tests: the operator must be symmetric positive definite).
   void apply(const Particles& P, const NeighborList& nl, const LubricationLinks& links, const WallLubrication& wl,
              Real viscosity, Real dt, const VecView& in, const VecView& out) const;
-  Real dot(const VecView& a, const VecView& b) const;
-  void precondition(const VecView& in, const VecView& out) const;
+
+  static ResistanceOperator make_operator(const Particles& P, const NeighborList& nl, const LubricationLinks& links,
+                                          const WallLubrication& wl, Real viscosity, Real dt);
+
+  // Public because CUDA extended lambdas may not live in private members.
+  int setup(const Particles& P, const ResistanceOperator& A, const FlowAtParticles& flow, Real& bnorm2);
+  void solve_block_diagonal(const Particles& P);
+  void initial_residual(const ResistanceOperator& A, const VecView& v, Real& rr, Real& rz);
+  Real apply_and_dot(const ResistanceOperator& A);
+  void update(const VecView& v, Real alpha, Real& rr, Real& rz);
+  void new_direction(Real beta);
 
  private:
-
   int n_;
   VecView rhs_, r_, z_, p_, Ap_;
   Kokkos::View<Real* [6], Kokkos::LayoutRight, MemSpace> block_inv_;  // xx, yy, zz, xy, xz, yz

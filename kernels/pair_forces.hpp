@@ -80,12 +80,19 @@ inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList
           if (implicit_lubrication) lub_c(k) = 0;
           if (slot < 0 && h > reach_gap) continue;
           const Vec3 n = (Real(1) / u) * d;
-          const Vec3 w = law::contact_velocity_pair(load3(v, a), load3(v, b), load3(om, a), load3(om, b), Ra, Rb, n);
+          const Real overlap = -h;
+          // Lever arms of the contact forces: the contact point lies in the
+          // middle of the overlap, arm_a + arm_b = u. Then a rigidly rotating
+          // pair has w_t = 0 exactly (its springs stay relaxed) and the
+          // tangential force with its torques conserves angular momentum
+          // exactly; with arms R_a, R_b both fail by O(overlap/R).
+          const Real arm_a = Ra - Real(0.5) * overlap, arm_b = Rb - Real(0.5) * overlap;
+          const Vec3 va = load3(v, a), vb = load3(v, b), oma = load3(om, a), omb = load3(om, b);
+          const Vec3 w = law::contact_velocity_pair(va, vb, oma, omb, arm_a, arm_b, n);
           const Real wn = dot(w, n);
           const Vec3 wt = w - wn * n;
           const Real Rstar = Ra * Rb / (Ra + Rb);
           const Real mstar = mass(a) * mass(b) / (mass(a) + mass(b));
-          const Real overlap = -h;
           const Real Rmin = math::min(Ra, Rb);
           if (overlap / Rmin > ov_max) ov_max = overlap / Rmin;
 
@@ -121,6 +128,7 @@ inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList
           Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
           Vec3 Ft;      // tangential force on a
           Vec3 Ma;      // pure moments on a (twisting, rolling); -Ma on b
+          Vec3 Flub;    // tangential lubrication force on a
           if (contact) {
             const Real ac = pp.adhesive ? law::jkr_contact_radius(overlap, js) : law::hertz_contact_radius(overlap, Rstar);
             const Real Fne = pp.adhesive ? law::jkr_force(overlap, js) : law::hertz_force(overlap, Rstar, pp.Estar);
@@ -138,7 +146,7 @@ inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList
                 Ft += sr.force;
                 for (int c = 0; c < 3; ++c) cs.slide(i, slot, c) = sr.spring[c];
               }
-              const Vec3 dOm = load3(om, a) - load3(om, b);
+              const Vec3 dOm = oma - omb;
               if (pp.twisting) {
                 const law::TwistResult tr =
                     law::twisting_moment(cs.twist(i, slot), dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt_history);
@@ -166,21 +174,24 @@ inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList
             } else {
               Fn += c * wn;
             }
-            if (lub_t) Ft += (-law::lub_tangential_pair_coefficient(h, Ra, Rb, lub)) * wt;
+            if (lub_t) {  // PHYSICS.md §5: on w with arms R_a, R_b, torques R_a n x F on a, R_b n x F on b
+              const Vec3 w_lub = law::contact_velocity_pair(va, vb, oma, omb, Ra, Rb, n);
+              Flub = (-law::lub_tangential_pair_coefficient(h, Ra, Rb, lub)) * law::tangential_part(w_lub, n);
+            }
           }
 
-          const Vec3 Fa = (-Fn) * n + Ft;
+          const Vec3 Fa = (-Fn) * n + Ft + Flub;
           const Real sign = i_is_a ? Real(1) : Real(-1);
           Fi += sign * Fa;
-          // Tangential forces turn both spheres the same way (R_i n x F_t on i, R_j n x F_t on j).
-          Ti += (i_is_a ? Ra : Rb) * cross(n, Ft) + sign * Ma;
+          // Tangential forces turn both spheres the same way (arm_i n x F_t on i, arm_j n x F_t on j).
+          Ti += (i_is_a ? arm_a : arm_b) * cross(n, Ft) + (i_is_a ? Ra : Rb) * cross(n, Flub) + sign * Ma;
         }
         F(i, 0) += Fi.x; F(i, 1) += Fi.y; F(i, 2) += Fi.z;
         T(i, 0) += Ti.x; T(i, 1) += Ti.y; T(i, 2) += Ti.z;
       },
       Kokkos::Max<Real>(max_ov), Kokkos::Max<int>(overflow));
   stats.max_overlap_ratio = math::max(max_ov, Real(0));
-  stats.overflow = overflow;
+  stats.overflow = overflow > 0 ? 1 : 0;  // the Max reducer starts from the lowest int
   return stats;
 }
 

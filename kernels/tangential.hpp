@@ -35,6 +35,16 @@ KOKKOS_INLINE_FUNCTION Vec3 contact_velocity_wall(Vec3 vi, Vec3 v_wall, Vec3 wi,
   return vi - v_wall + cross(Ri * wi, n);
 }
 
+namespace detail {
+// |a| without squaring tiny SI magnitudes: moments of ~1e-21 N m square to
+// below FLT_MIN, which would make the caps inexact in a float build.
+KOKKOS_INLINE_FUNCTION Real scaled_norm(Vec3 a) {
+  const Real s = math::max(math::fabs(a.x), math::max(math::fabs(a.y), math::fabs(a.z)));
+  if (!(s > Real(0))) return s;
+  return s * norm((Real(1) / s) * a);
+}
+}  // namespace detail
+
 // A spring stored in last step's tangent plane, turned into the plane normal
 // to the new n keeping its length. Zero stays zero, and so does a spring that
 // has become parallel to n (no direction left to keep). For a rotation of n
@@ -45,8 +55,10 @@ KOKKOS_INLINE_FUNCTION Vec3 project_spring(Vec3 spring, Vec3 n) {
   if (len2 <= Real(0)) return Vec3();
   const Vec3 t = tangential_part(spring, n);
   const Real t2 = norm2(t);
-  // Below this the projected direction is round-off: drop the spring.
-  if (t2 <= len2 * Real(1e-24)) return Vec3();
+  // Below this (|t| ~ 1e3 round-off of |spring|) the projected direction is
+  // noise: drop the spring.
+  const Real tiny = sizeof(Real) == 8 ? Real(1e-24) : Real(1e-8);
+  if (t2 <= len2 * tiny) return Vec3();
   return math::sqrt(len2 / t2) * t;
 }
 
@@ -67,11 +79,11 @@ KOKKOS_INLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n, Vec3
   r.spring = project_spring(spring_old, n) + dt * w_t;
   r.force = -kT * r.spring - etaT * w_t;
   r.slipping = false;
-  const Real f2 = norm2(r.force);
+  const Real f = detail::scaled_norm(r.force);
   const Real cap = math::max(Fcrit, Real(0));
-  if (f2 > cap * cap) {
+  if (f > cap) {
     r.slipping = true;
-    r.force = (cap / math::sqrt(f2)) * r.force;
+    r.force = (cap / f) * r.force;
     r.spring = kT > Real(0) ? Real(-1) / kT * (r.force + etaT * w_t) : Vec3();
   }
   return r;
@@ -112,10 +124,10 @@ KOKKOS_INLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Vec3 om
   RollResult r;
   r.angle = project_spring(angle_old, n) + dt * omega_t;
   r.moment = -kR * r.angle - etaR * omega_t;
-  const Real m2 = norm2(r.moment);
+  const Real m = detail::scaled_norm(r.moment);
   const Real cap = math::max(Mcap, Real(0));
-  if (m2 > cap * cap) {
-    r.moment = (cap / math::sqrt(m2)) * r.moment;
+  if (m > cap) {
+    r.moment = (cap / m) * r.moment;
     r.angle = kR > Real(0) ? Real(-1) / kR * (r.moment + etaR * omega_t) : Vec3();
   }
   return r;

@@ -71,12 +71,12 @@ inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore
             const Real c = law::lub_normal_wall_coefficient(H, Ri, lub);
             if (implicit_lubrication) wl_up(i) = c;
             else Fi.y -= c * (vi.y - vw.y);
-            if (lub_t) {
-              const Vec3 w = law::contact_velocity_wall(vi, vw, wi, Ri, n);
-              const Vec3 Ft = (-law::lub_tangential_wall_coefficient(H, Ri, lub)) * law::tangential_part(w, n);
-              Fi += Ft;
-              Ti += Ri * cross(n, Ft);
-              fx_up += Ft.x;
+            if (lub_t) {  // tangential slip of the translation (PHYSICS.md §5), no rotation coupling
+              const law::WallShearResult ws = law::lub_wall_shear(law::tangential_part(vi - vw, n), wi, n, Ri,
+                                                                  law::lub_tangential_wall_coefficient(H, Ri, lub), Real(0));
+              Fi += ws.force;
+              Ti += ws.torque;
+              fx_up += ws.force.x;
             }
           }
         }
@@ -138,7 +138,12 @@ inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore
             const Real c = law::lub_normal_wall_coefficient(H, Ri, lub);
             if (implicit_lubrication) wl_lo(i) = c;
             else Fn += c * wn;
-            if (lub_t) Ft += (-law::lub_tangential_wall_coefficient(H, Ri, lub)) * wt;
+            if (lub_t) {
+              const law::WallShearResult ws = law::lub_wall_shear(law::tangential_part(vi - vw, n), wi, n, Ri,
+                                                                  law::lub_tangential_wall_coefficient(H, Ri, lub), Real(0));
+              Fi += ws.force;
+              Ti += ws.torque;
+            }
           }
           Fi += (-Fn) * n + Ft;
           Ti += Ri * cross(n, Ft) + M;
@@ -148,7 +153,7 @@ inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore
       },
       Kokkos::Max<Real>(max_pen), Kokkos::Sum<Real>(upper_fx), Kokkos::Sum<int>(contacts));
   WallForceStats st;
-  st.max_penetration_ratio = max_pen;
+  st.max_penetration_ratio = max_pen > 0 ? max_pen : 0;
   st.upper_wall_force_x = upper_fx;
   st.wall_contacts = contacts;
   return st;

@@ -16,7 +16,13 @@ the heavy data), not through coagflow's own code, and checks that:
   * the fluid cell centres follow the [i][j][k] = (x, y, z) order.
 Exit status 0 when all holds, 1 otherwise (each problem printed), 2 for usage.
 
-usage: read_snapshots.py RUN_DIR [--frames N] [--allow-unlisted]
+With --paraview (run it with pvpython) it also opens the XDMF with each of
+ParaView's readers (XDMF Reader, Xdmf3ReaderS, Xdmf3ReaderT) and checks, at
+every time step, that each particle and each fluid value sits at the point
+the .h5 says (fluid: the value at a point equals the .h5 value of the cell
+whose centre that point is), so a transposed grid cannot pass.
+
+usage: read_snapshots.py RUN_DIR [--frames N] [--allow-unlisted] [--paraview]
 """
 import argparse
 import os
@@ -110,6 +116,13 @@ def check_grid(grid, run_dir, files, where):
             problem(f"{where}: Polyvertex without NodesPerElement=\"1\"")
         if gshape != (n, 3):
             problem(f"{where}: {n} elements but geometry shape {gshape}")
+        titem = topo.find("DataItem")
+        if titem is None:
+            problem(f"{where}: Polyvertex without a connectivity DataItem (Xdmf3 readers then make no cells)")
+        else:
+            tshape, tds = check_item(titem, run_dir, files, where + "/Topology")
+            if tshape is not None and (tshape != (n,) or not np.array_equal(tds[()], np.arange(n))):
+                problem(f"{where}: Polyvertex connectivity is not 0..{n - 1}")
         points = (n,)
     elif kind == "3DSMesh":
         points = dims_of(topo)
@@ -144,12 +157,72 @@ def check_grid(grid, run_dir, files, where):
     return time, groups.pop()
 
 
+def check_with_paraview(xdmf, f, collections):
+    from paraview import simple, servermanager
+    from vtkmodules.numpy_interface import dataset_adapter as dsa
+
+    cells = int(f.attrs.get("cells", 0))
+    box = float(f.attrs["box"])
+    frames = [g for _, g in collections.get("particles", [])]
+    times = [t for t, _ in collections.get("particles", [])]
+    readers = {"XDMF Reader": lambda: simple.XDMFReader(FileNames=[xdmf]),
+               "Xdmf3ReaderS": lambda: simple.Xdmf3ReaderS(FileName=[xdmf]),
+               "Xdmf3ReaderT": lambda: simple.Xdmf3ReaderT(FileName=[xdmf])}
+    for rname, make in readers.items():
+        reader = make()
+        got = [float(t) for t in (reader.TimestepValues or [])]
+        if len(times) > 1 and not np.allclose(got, times, rtol=1e-12, atol=0):
+            problem(f"ParaView {rname}: time steps {got}, expected {times}")
+            continue
+        for t, g in zip(times, frames):
+            reader.UpdatePipeline(t)
+            data = servermanager.Fetch(reader)
+            it = data.NewIterator()
+            it.InitTraversal()
+            blocks = []
+            while not it.IsDoneWithTraversal():
+                blocks.append(dsa.WrapDataObject(it.GetCurrentDataObject()))
+                it.GoToNextItem()
+            where = f"ParaView {rname} t={t}"
+            parts = [b for b in blocks if "radius" in b.PointData.keys()]
+            fluid = [b for b in blocks if "pressure" in b.PointData.keys()]
+            if len(parts) != 1 or len(fluid) != (1 if cells > 0 else 0):
+                problem(f"{where}: {len(parts)} particle and {len(fluid)} fluid blocks")
+                continue
+            p = parts[0]
+            n = f[g + "/particles/position"].shape[0]
+            if p.VTKObject.GetNumberOfPoints() != n or p.VTKObject.GetNumberOfCells() != n:
+                problem(f"{where}: particles have {p.VTKObject.GetNumberOfPoints()} points and "
+                        f"{p.VTKObject.GetNumberOfCells()} cells, expected {n} and {n}")
+                continue
+            if not np.array_equal(np.array(p.Points), f[g + "/particles/position"][()]):
+                problem(f"{where}: particle positions differ from the .h5")
+            for name in ("velocity", "angular_velocity", "radius", "cluster_id", "wall_attached"):
+                if not np.array_equal(np.array(p.PointData[name]), f[g + "/particles/" + name][()]):
+                    problem(f"{where}: particle {name} differs from the .h5")
+            if cells > 0:
+                q = fluid[0]
+                vq = q.VTKObject  # any vtkDataSet (a wrong topology may give image data)
+                pts = np.array([vq.GetPoint(i) for i in range(vq.GetNumberOfPoints())])
+                idx = np.floor(pts / (box / cells)).astype(int)
+                if pts.shape != (cells ** 3, 3) or idx.min() < 0 or idx.max() >= cells:
+                    problem(f"{where}: fluid points {pts.shape} are not the cell centres")
+                    continue
+                for name in ("velocity", "pressure", "volume_fraction"):
+                    h5_values = f[g + "/fluid/" + name][()][idx[:, 0], idx[:, 1], idx[:, 2]]
+                    if not np.array_equal(np.array(q.PointData[name]), h5_values):
+                        problem(f"{where}: fluid {name} is not at its cell's position")
+        simple.Delete(reader)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("run_dir")
     ap.add_argument("--frames", type=int, default=None, help="expected number of frames in the XDMF")
     ap.add_argument("--allow-unlisted", action="store_true",
                     help="the .h5 may hold frames after those the XDMF lists")
+    ap.add_argument("--paraview", action="store_true",
+                    help="also read the XDMF with ParaView's readers (run with pvpython)")
     args = ap.parse_args()
 
     xdmf = os.path.join(args.run_dir, "snapshots.xdmf")
@@ -230,6 +303,9 @@ def main():
         if not (np.allclose(centres[..., 0], ii) and np.allclose(centres[..., 1], jj)
                 and np.allclose(centres[..., 2], kk)):
             problem("grid/cell_centres do not follow [i][j][k] = (x, y, z) at (index + 1/2) dx")
+
+    if args.paraview:
+        check_with_paraview(xdmf, f, collections)
 
     for p in problems:
         print(f"read_snapshots: {p}")

@@ -18,9 +18,14 @@ using namespace coagflow;
 namespace {
 
 constexpr double kR = 1e-6;  // m
+// Relative tolerances: round-off of the build's Real (positions are Real).
+constexpr bool kSingle = sizeof(Real) == sizeof(float);
+constexpr double kTight = kSingle ? 2e-5 : 1e-12;
+constexpr double kLoose = kSingle ? 1e-4 : 1e-9;
+constexpr double kContactSlack = kSingle ? 1e-4 : 1e-9;
 
 // A configuration described on the host in unwrapped coordinates; bonds are
-// found by brute force (touching within a relative 1e-9, minimum image).
+// found by brute force (touching within kContactSlack, minimum image).
 struct Scene {
   double L;
   std::vector<double> x;  // unwrapped, 3 per particle
@@ -76,7 +81,7 @@ Device upload(const Scene& s) {
         r2 += dd * dd;
       }
       const double contact = s.radius[i] + s.radius[j];
-      if (r2 < contact * contact * (1 + 1e-9)) {
+      if (r2 < contact * contact * (1 + kContactSlack)) {
         EXPECT_LT(degree[i], kMaxContacts);
         EXPECT_LT(degree[j], kMaxContacts);
         hp(i, degree[i]++) = j;
@@ -185,9 +190,9 @@ TEST(ClusterGeometry, SingleParticleHasRgOfItsSphere) {
   EXPECT_EQ(sum.n_clusters, 1);
   EXPECT_EQ(sum.n_p, 0);
   EXPECT_EQ(sum.largest, 1);
-  EXPECT_LT(rel(sum.Rg_z, std::sqrt(0.6) * kR), 1e-12);
+  EXPECT_LT(rel(sum.Rg_z, std::sqrt(0.6) * kR), kTight);
   EXPECT_TRUE(std::isnan(sum.Rg_n));  // no cluster of size >= 2
-  for (double r : sum.largest_principal_radii) EXPECT_LT(rel(r, std::sqrt(0.2) * kR), 1e-12);
+  for (double r : sum.largest_principal_radii) EXPECT_LT(rel(r, std::sqrt(0.2) * kR), kTight);
 }
 
 TEST(ClusterGeometry, StraightChainsHaveTheAnalyticRg) {
@@ -199,12 +204,12 @@ TEST(ClusterGeometry, StraightChainsHaveTheAnalyticRg) {
     const ClusterSummary sum = analyse(s);
     ASSERT_EQ(sum.n_clusters, 1);
     const double Rg2 = (2 * kR) * (2 * kR) * (double(i) * i - 1) / 12 + 0.6 * kR * kR;
-    EXPECT_LT(rel(sum.Rg_z, std::sqrt(Rg2)), 1e-12) << i;
-    EXPECT_LT(rel(sum.Rg_n, std::sqrt(Rg2)), 1e-12) << i;
+    EXPECT_LT(rel(sum.Rg_z, std::sqrt(Rg2)), kTight) << i;
+    EXPECT_LT(rel(sum.Rg_n, std::sqrt(Rg2)), kTight) << i;
     // Principal radii: the chain's axis, and the spheres' own extent across it.
-    EXPECT_LT(rel(sum.largest_principal_radii[0], std::sqrt(Rg2 - 0.4 * kR * kR)), 1e-9) << i;
-    EXPECT_LT(rel(sum.largest_principal_radii[1], std::sqrt(0.2) * kR), 1e-6) << i;
-    EXPECT_LT(rel(sum.largest_principal_radii[2], std::sqrt(0.2) * kR), 1e-6) << i;
+    EXPECT_LT(rel(sum.largest_principal_radii[0], std::sqrt(Rg2 - 0.4 * kR * kR)), kLoose) << i;
+    EXPECT_LT(rel(sum.largest_principal_radii[1], std::sqrt(0.2) * kR), kSingle ? 1e-3 : 1e-6) << i;
+    EXPECT_LT(rel(sum.largest_principal_radii[2], std::sqrt(0.2) * kR), kSingle ? 1e-3 : 1e-6) << i;
   }
 }
 
@@ -217,10 +222,10 @@ TEST(ClusterGeometry, RegularTetrahedronHasTheAnalyticRg) {
   // Every vertex lies at the circumradius a sqrt(6)/4 (edge a = 2R) from the centre.
   const double circum = 2 * kR * std::sqrt(6.0) / 4;
   const double Rg2 = circum * circum + 0.6 * kR * kR;
-  EXPECT_LT(rel(sum.Rg_z, std::sqrt(Rg2)), 1e-12);
+  EXPECT_LT(rel(sum.Rg_z, std::sqrt(Rg2)), kTight);
   // Tetrahedral symmetry: an isotropic gyration tensor.
-  EXPECT_LT(sum.mean_asphericity, 1e-12);
-  for (double r : sum.largest_principal_radii) EXPECT_LT(rel(r * r, Rg2 / 3), 1e-9);
+  EXPECT_LT(sum.mean_asphericity, kTight);
+  for (double r : sum.largest_principal_radii) EXPECT_LT(rel(r * r, Rg2 / 3), kLoose);
 }
 
 TEST(ClusterGeometry, TranslationAcrossThePeriodicBoundaryKeepsRg) {
@@ -245,9 +250,9 @@ TEST(ClusterGeometry, TranslationAcrossThePeriodicBoundaryKeepsRg) {
   ref.add_group(agg, radii);
   const double Rg = std::sqrt(reference_Rg2(ref, ref.members[0]));
   for (const auto& sum : sums) {
-    EXPECT_LT(rel(sum.Rg_z, Rg), 1e-12);
+    EXPECT_LT(rel(sum.Rg_z, Rg), kTight);
     for (int k = 0; k < 3; ++k)
-      EXPECT_LT(rel(sum.largest_principal_radii[k], sums[0].largest_principal_radii[k]), 1e-9);
+      EXPECT_LT(rel(sum.largest_principal_radii[k], sums[0].largest_principal_radii[k]), kLoose);
   }
 }
 
@@ -267,9 +272,9 @@ TEST(ClusterGeometry, CentreIsWrappedIntoTheBox) {
   // The unwrapped centre is at L: wrapped to 0 (or, by rounding, just below L).
   EXPECT_GE(centre(0, 0), 0.0);
   EXPECT_LT(centre(0, 0), L);
-  EXPECT_NEAR(std::fmin(centre(0, 0), L - centre(0, 0)), 0.0, 1e-9 * L);
-  EXPECT_NEAR(centre(0, 1), 10 * kR, 1e-9 * L);
-  EXPECT_NEAR(centre(0, 2), 0.5 * kR, 1e-9 * L);
+  EXPECT_NEAR(std::fmin(centre(0, 0), L - centre(0, 0)), 0.0, kLoose * L);
+  EXPECT_NEAR(centre(0, 1), 10 * kR, kLoose * L);
+  EXPECT_NEAR(centre(0, 2), 0.5 * kR, kLoose * L);
 }
 
 TEST(ClusterGeometry, RingWrappingTheBoxPercolatesAndIsExcluded) {
@@ -287,7 +292,7 @@ TEST(ClusterGeometry, RingWrappingTheBoxPercolatesAndIsExcluded) {
   EXPECT_EQ(sum.n_percolating, 1);
   EXPECT_EQ(sum.largest, m);
   EXPECT_EQ(sum.n_p, m);
-  EXPECT_LT(rel(sum.Rg_z, std::sqrt(0.6) * kR), 1e-12);  // the free particle only
+  EXPECT_LT(rel(sum.Rg_z, std::sqrt(0.6) * kR), kTight);  // the free particle only
   EXPECT_TRUE(std::isnan(sum.Rg_n));
   EXPECT_TRUE(std::isnan(sum.largest_principal_radii[0]));
 }
@@ -318,7 +323,7 @@ TEST(ClusterGeometry, ClosedRingAcrossTheCornerDoesNotPercolate) {
   const ClusterSummary sum = analyse(s);
   EXPECT_EQ(sum.n_clusters, 1);
   EXPECT_EQ(sum.n_percolating, 0);
-  EXPECT_LT(rel(sum.Rg_z, std::sqrt(reference_Rg2(s, s.members[0]))), 1e-12);
+  EXPECT_LT(rel(sum.Rg_z, std::sqrt(reference_Rg2(s, s.members[0]))), kTight);
 }
 
 TEST(ClusterGeometry, WallAttachmentSpreadsThroughTheCluster) {
@@ -379,8 +384,8 @@ TEST(ClusterGeometry, AveragesMatchTheirDefinitionsOnAMixedScene) {
   EXPECT_EQ(sum.n_w, 0);
   EXPECT_EQ(sum.n_percolating, 0);
   EXPECT_EQ(sum.largest, 15);
-  EXPECT_LT(rel(sum.Rg_z, std::sqrt(z_num / z_den)), 1e-12);
-  EXPECT_LT(rel(sum.Rg_n, std::sqrt(n_num / n_den)), 1e-12);
+  EXPECT_LT(rel(sum.Rg_z, std::sqrt(z_num / z_den)), kTight);
+  EXPECT_LT(rel(sum.Rg_n, std::sqrt(n_num / n_den)), kTight);
   // Histogram: two singles and one cluster each of sizes 2, 4, 5, 15.
   ASSERT_EQ(sum.size_histogram.size(), 16u);
   for (int i = 0; i <= 15; ++i) {
@@ -415,7 +420,7 @@ TEST(ClusterGeometry, FractalDimensionOfCompactBlobsIsThree) {
   const ClusterSummary sum = analyse(s);
   ASSERT_EQ(sum.n_clusters, 4);
   EXPECT_NEAR(sum.fractal_dimension, 3.0, 0.3);
-  EXPECT_LT(sum.mean_asphericity, 1e-12);  // cubes are isotropic
+  EXPECT_LT(sum.mean_asphericity, kTight);  // cubes are isotropic
 }
 
 TEST(ClusterGeometry, FractalDimensionNeedsTwoDistinctSizes) {

@@ -219,5 +219,5 @@ TEST(ClusterLabels, ImagesFollowAWalkThatWrapsTheBoxManyTimes) {
     span_x = std::max(span_x, std::fabs(raw[3 * k] - raw[3 * root_step]));
   }
   EXPECT_GT(span_x, 2 * L);  // the walk really wraps the box
-  EXPECT_LT(worst, 1e-9 * L);
+  EXPECT_LT(worst, (sizeof(Real) == sizeof(float) ? 1e-4 : 1e-9) * L);  // round-off of Real positions
 }

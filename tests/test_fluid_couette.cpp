@@ -54,7 +54,7 @@ TEST(FluidCouette, StartupFromRestMatchesSeriesSolution) {
     EXPECT_LT(f.max_divergence(), 1e-8 * s.G);
   }
   // Long steps drive it to the steady state, which is the exact linear profile.
-  for (int i = 0; i < 40; ++i) f.step(tau);
+  for (int i = 0; i < 10; ++i) f.step(tau);
   const double err = max_error_vs(f, U, s.L, [&](double y) { return U * y / s.L; });
   EXPECT_LT(err, 1e-8 * U);
 }

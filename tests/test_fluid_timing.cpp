@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 
 #include "tests/test_fluid_helpers.hpp"
 
@@ -45,5 +46,5 @@ void time_steps(int n) {
 
 TEST(FluidTiming, DISABLED_StepCost) {
   time_steps(24);
-  time_steps(48);
+  if (std::getenv("FLUID_TIMING_48")) time_steps(48);
 }

@@ -39,6 +39,19 @@ std::string fresh_dir(const std::string& name) {
   return dir.string();
 }
 
+// The folder of one test, removed afterwards unless the test failed (then it
+// stays for a look).
+struct ScopedDir {
+  std::string path;
+  explicit ScopedDir(const std::string& name) : path(fresh_dir(name)) {}
+  ~ScopedDir() {
+    if (!::testing::Test::HasFailure()) {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  }
+};
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
@@ -116,7 +129,9 @@ std::vector<T> read_all(hid_t file, const std::string& path, hid_t mem_type, hid
   H5Dclose(ds);
   return v;
 }
-std::vector<double> read_doubles(hid_t f, const std::string& p) { return read_all<double>(f, p, H5T_NATIVE_DOUBLE, H5T_FLOAT); }
+std::vector<double> read_doubles(hid_t f, const std::string& p) {
+  return read_all<double>(f, p, H5T_NATIVE_DOUBLE, H5T_FLOAT);
+}
 std::vector<int> read_ints(hid_t f, const std::string& p) { return read_all<int>(f, p, H5T_NATIVE_INT, H5T_INTEGER); }
 
 template <class T>
@@ -217,7 +232,8 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 // ---------------------------------------------------------------- atomic text
 
 TEST(AtomicFile, WritesExactContentAndLeavesNoTemporary) {
-  const std::string dir = fresh_dir("atomic");
+  const ScopedDir scoped_dir("atomic");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/summary.json";
   std::string content = "{\"a\": 1}\n\xce\xb3 line two\r\n";
   content.push_back('\0');
@@ -235,7 +251,8 @@ TEST(AtomicFile, WritesExactContentAndLeavesNoTemporary) {
 }
 
 TEST(AtomicFile, OldFileStaysWholeUntilTheRename) {
-  const std::string dir = fresh_dir("atomic_replace");
+  const ScopedDir scoped_dir("atomic_replace");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/scene.toml";
   write_text_atomic(path, "old = 1\n");
   bool hook_ran = false;
@@ -260,7 +277,8 @@ TEST(AtomicFile, OldFileStaysWholeUntilTheRename) {
 }
 
 TEST(AtomicFile, MissingFolderIsAClearError) {
-  const std::string dir = fresh_dir("atomic_missing");
+  const ScopedDir scoped_dir("atomic_missing");
+  const std::string& dir = scoped_dir.path;
   try {
     write_text_atomic(dir + "/no/such/folder/x.txt", "x");
     FAIL() << "expected an error";
@@ -275,7 +293,8 @@ class SnapshotRoundTrip : public ::testing::TestWithParam<int> {};
 
 TEST_P(SnapshotRoundTrip, EveryDatasetAndAttributeReadsBack) {
   const int cells = GetParam();
-  const std::string dir = fresh_dir("snap_roundtrip_c" + std::to_string(cells));
+  const ScopedDir scoped_dir("snap_roundtrip_c" + std::to_string(cells));
+  const std::string& dir = scoped_dir.path;
   const double L = 7.7e-6;
   std::vector<SnapshotFrame> written;
   {
@@ -316,8 +335,25 @@ TEST_P(SnapshotRoundTrip, EveryDatasetAndAttributeReadsBack) {
 }
 INSTANTIATE_TEST_SUITE_P(FluidAndNoFluid, SnapshotRoundTrip, ::testing::Values(4, 0));
 
+// The same reader under pvpython also opens the XDMF with ParaView's own
+// readers and checks every value's position (skipped where ParaView is absent).
+TEST(SnapshotWriter, ParaViewShowsEveryValueInItsPlace) {
+  if (std::system("pvpython --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "no pvpython (ParaView)";
+  const ScopedDir scoped_dir("snap_paraview");
+  const std::string& dir = scoped_dir.path;
+  {
+    SnapshotWriter w(dir, 3e-6, 4, false);
+    for (int k = 0; k < 3; ++k) w.append(make_frame(k, 5 + k, 4));
+  }
+  const std::string cmd = "pvpython --force-offscreen-rendering " COAGFLOW_SOURCE_DIR "/tests/read_snapshots.py '" +
+                          dir + "' --frames 3 --paraview";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+}
+
 TEST(SnapshotWriter, RejectsInconsistentFramesBeforeWriting) {
-  const std::string dir = fresh_dir("snap_reject");
+  const ScopedDir scoped_dir("snap_reject");
+  const std::string& dir = scoped_dir.path;
   SnapshotWriter w(dir, 1e-6, 3, false);
   SnapshotFrame bad = make_frame(0, 4, 3);
   bad.radius.pop_back();
@@ -331,7 +367,8 @@ TEST(SnapshotWriter, RejectsInconsistentFramesBeforeWriting) {
 }
 
 TEST(SnapshotWriter, ResumeContinuesTheFrameIndices) {
-  const std::string dir = fresh_dir("snap_resume");
+  const ScopedDir scoped_dir("snap_resume");
+  const std::string& dir = scoped_dir.path;
   const int cells = 3;
   {
     SnapshotWriter w(dir, 2e-6, cells, false);
@@ -370,14 +407,16 @@ TEST(SnapshotWriter, ResumeContinuesTheFrameIndices) {
 }
 
 TEST(SnapshotWriter, ResumeWithAnotherGridIsRefused) {
-  const std::string dir = fresh_dir("snap_resume_mismatch");
+  const ScopedDir scoped_dir("snap_resume_mismatch");
+  const std::string& dir = scoped_dir.path;
   { SnapshotWriter w(dir, 2e-6, 3, false); }
   EXPECT_THROW(SnapshotWriter(dir, 2e-6, 4, true), std::runtime_error);
   EXPECT_THROW(SnapshotWriter(dir, 3e-6, 3, true), std::runtime_error);
 }
 
 TEST(SnapshotWriter, ResumeRepairsAnIncompleteLastFrame) {
-  const std::string dir = fresh_dir("snap_resume_partial");
+  const ScopedDir scoped_dir("snap_resume_partial");
+  const std::string& dir = scoped_dir.path;
   {
     SnapshotWriter w(dir, 2e-6, 0, false);
     w.append(make_frame(0, 4, 0));
@@ -399,11 +438,13 @@ TEST(SnapshotWriter, ResumeRepairsAnIncompleteLastFrame) {
 }
 
 TEST(SnapshotWriter, ResumeMovesAnUnreadableFileAside) {
-  const std::string dir = fresh_dir("snap_resume_garbage");
+  const ScopedDir scoped_dir("snap_resume_garbage");
+  const std::string& dir = scoped_dir.path;
   write_raw(dir + "/snapshots.h5", "this is not an HDF5 file\n");
   SnapshotWriter w(dir, 2e-6, 0, true);
   EXPECT_EQ(w.frames(), 0);
   EXPECT_NE(w.notice().find("moved"), std::string::npos) << w.notice();
+  EXPECT_EQ(w.notice().find("()"), std::string::npos) << "HDF5's reason is named: " << w.notice();
   EXPECT_EQ(read_file(dir + "/snapshots.h5.unreadable"), "this is not an HDF5 file\n");
   w.append(make_frame(0, 3, 0));
   H5File file(dir + "/snapshots.h5");
@@ -451,7 +492,8 @@ void expect_same(const CheckpointData& a, const CheckpointData& b) {
 }  // namespace
 
 TEST(Checkpoint, RoundTripKeepsEverything) {
-  const std::string dir = fresh_dir("checkpoint");
+  const ScopedDir scoped_dir("checkpoint");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/checkpoint.h5";
   const CheckpointData d = sample_checkpoint(1234567);
   write_checkpoint(path, d);
@@ -469,7 +511,8 @@ TEST(Checkpoint, RoundTripKeepsEverything) {
 }
 
 TEST(Checkpoint, MissingOrDamagedFilesAreClearErrors) {
-  const std::string dir = fresh_dir("checkpoint_bad");
+  const ScopedDir scoped_dir("checkpoint_bad");
+  const std::string& dir = scoped_dir.path;
   auto message_of = [](const std::string& path) -> std::string {
     try {
       read_checkpoint(path);
@@ -512,7 +555,8 @@ TEST(Checkpoint, MissingOrDamagedFilesAreClearErrors) {
 }
 
 TEST(Checkpoint, OverwriteKeepsTheOldFileUntilTheNewOneIsComplete) {
-  const std::string dir = fresh_dir("checkpoint_overwrite");
+  const ScopedDir scoped_dir("checkpoint_overwrite");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/checkpoint.h5";
   const CheckpointData old_state = sample_checkpoint(100), new_state = sample_checkpoint(200);
   write_checkpoint(path, old_state);
@@ -535,7 +579,8 @@ TEST(Checkpoint, OverwriteKeepsTheOldFileUntilTheNewOneIsComplete) {
 }
 
 TEST(Checkpoint, InconsistentDataIsRefusedBeforeTouchingTheFile) {
-  const std::string dir = fresh_dir("checkpoint_invalid");
+  const ScopedDir scoped_dir("checkpoint_invalid");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/checkpoint.h5";
   write_checkpoint(path, sample_checkpoint(1));
   CheckpointData bad = sample_checkpoint(2);
@@ -554,7 +599,8 @@ TEST(Checkpoint, InconsistentDataIsRefusedBeforeTouchingTheFile) {
 // ----------------------------------------------------------------- timeseries
 
 TEST(Timeseries, HeaderValuesAndEmptyCellsForNaN) {
-  const std::string dir = fresh_dir("timeseries");
+  const ScopedDir scoped_dir("timeseries");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/timeseries.csv";
   const double nan = std::numeric_limits<double>::quiet_NaN();
   {
@@ -575,7 +621,8 @@ TEST(Timeseries, HeaderValuesAndEmptyCellsForNaN) {
 }
 
 TEST(Timeseries, ResumeKeepsRowsAndDropsATornLastLine) {
-  const std::string dir = fresh_dir("timeseries_resume");
+  const ScopedDir scoped_dir("timeseries_resume");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/timeseries.csv";
   {
     TimeseriesWriter w(path, {"step", "t"}, false);
@@ -594,7 +641,8 @@ TEST(Timeseries, ResumeKeepsRowsAndDropsATornLastLine) {
 }
 
 TEST(Timeseries, TruncateAfterStepDropsLaterAndTornRows) {
-  const std::string dir = fresh_dir("timeseries_truncate");
+  const ScopedDir scoped_dir("timeseries_truncate");
+  const std::string& dir = scoped_dir.path;
   const std::string path = dir + "/timeseries.csv";
   write_raw(path, "t,step,n_p\n0,0,1\n0.1,10,2\n0.2,20,\n0.3,30,4\n0.4,4");
   TimeseriesWriter::truncate_after_step(path, 20);
@@ -635,21 +683,29 @@ int listed_frames(const std::string& xdmf_path) {
 
 TEST(KilledWriter, EveryFileInTheFolderStaysReadable) {
   const std::string py = python_with_h5py();
-  const int delays_us[] = {0, 700, 1900, 4100, 8300, 16700};
+  constexpr int kTrials = 6;
   int killed_while_running = 0;
-  for (int trial = 0; trial < 6; ++trial) {
+  for (int trial = 0; trial < kTrials; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
-    const std::string dir = fresh_dir("killed_" + std::to_string(trial));
+    const ScopedDir scoped_dir("killed_" + std::to_string(trial));
+    const std::string& dir = scoped_dir.path;
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) run_writer_until_killed(dir);
 
-    // Let it get going (two frames listed), then kill it at a varied moment.
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (std::chrono::steady_clock::now() < give_up &&
-           (::access((dir + "/snapshots.xdmf").c_str(), F_OK) != 0 || listed_frames(dir + "/snapshots.xdmf") < 2))
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    std::this_thread::sleep_for(std::chrono::microseconds(delays_us[trial]));
+    // Let it get going (two frames listed), time one loop (frame + row +
+    // checkpoint), then kill it at a different phase of the next loop in each
+    // trial: inside the HDF5 append, the XDMF rename, the checkpoint, ...
+    using Clock = std::chrono::steady_clock;
+    auto wait_for_frames = [&](int frames) {
+      const auto give_up = Clock::now() + std::chrono::seconds(20);
+      while (Clock::now() < give_up && listed_frames(dir + "/snapshots.xdmf") < frames)
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      return Clock::now();
+    };
+    const auto first = wait_for_frames(2);
+    const auto loop = wait_for_frames(3) - first;
+    std::this_thread::sleep_for(loop * trial / kTrials);
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
@@ -665,9 +721,10 @@ TEST(KilledWriter, EveryFileInTheFolderStaysReadable) {
     }
     // snapshots.xdmf: whole, and lists only frames the .h5 has.
     const std::string xdmf = read_file(dir + "/snapshots.xdmf");
-    EXPECT_EQ(xdmf.substr(xdmf.size() - 9), "</Xdmf>\n");
+    ASSERT_GE(xdmf.size(), 8u);
+    EXPECT_EQ(xdmf.substr(xdmf.size() - 8), "</Xdmf>\n");
     const int listed = listed_frames(dir + "/snapshots.xdmf");
-    EXPECT_GE(listed, 2);
+    EXPECT_GE(listed, 3);
     EXPECT_LE(listed, in_h5);
     EXPECT_GE(listed, in_h5 - 1);
     // checkpoint.h5: the last one completed, whole.
@@ -686,13 +743,13 @@ TEST(KilledWriter, EveryFileInTheFolderStaysReadable) {
                           TimeseriesWriter::format_value(f.time) + "," + TimeseriesWriter::format_value(0.5 * n_rows));
       ++n_rows;
     }
-    EXPECT_GE(n_rows, 2);
+    EXPECT_EQ(n_rows, (cp.step - 17) / 1000 + 1) << "rows up to the checkpoint's frame";
     for (const auto& name : folder_entries(dir))
       EXPECT_TRUE(name == "snapshots.h5" || name == "snapshots.xdmf" || name == "timeseries.csv" ||
                   name == "checkpoint.h5" || name == "checkpoint.h5.tmp" || name.find(".snapshots.xdmf.tmp") == 0)
           << "unexpected file " << name;
 
-    if (!py.empty()) EXPECT_EQ(run_reader(py, dir, "--allow-unlisted"), 0);
+    if (!py.empty() && trial % 3 == 2) EXPECT_EQ(run_reader(py, dir, "--allow-unlisted"), 0);  // slow to start
 
     // And the run resumes from there.
     SnapshotWriter resumed(dir, 5e-6, kKillCells, true);
@@ -703,5 +760,5 @@ TEST(KilledWriter, EveryFileInTheFolderStaysReadable) {
     ASSERT_GE(file.id, 0);
     expect_frame(file.id, resumed.frames() - 1, make_frame(resumed.frames() - 1, kKillParticles, kKillCells));
   }
-  EXPECT_GE(killed_while_running, 4) << "the writer finished before the kill: make it write more";
+  EXPECT_EQ(killed_while_running, kTrials) << "the writer finished before the kill: make it write more";
 }

@@ -18,6 +18,8 @@ namespace {
 constexpr double kRp = 125e-9, kGamma = 1e-4, kE = 1.6e9, kNu = 0.2;
 
 bool double_precision() { return sizeof(Real) == sizeof(double); }
+// Tolerance for the double build, and the looser one the float build can meet.
+double tol(double for_double, double for_float) { return double_precision() ? for_double : for_float; }
 
 JkrScales paper_scales() { return jkr_scales(kGamma, kRp / 2, effective_young(kE, kNu, kE, kNu)); }
 
@@ -77,8 +79,10 @@ TEST(JkrClosedForm, MatchesBisectionOfImplicitRelation) {
 }
 
 TEST(JkrClosedForm, SpecCheckValues) {
-  EXPECT_NEAR(jkr_x_of_d(-1.0), 0.302853, 5e-7);
-  EXPECT_NEAR(jkr_x_of_d(0.0), 0.763143, 5e-7);
+  // d = -1 is a square-root turning point: x is only determined to
+  // ~sqrt(epsilon) there, i.e. ~1e-3 in float.
+  EXPECT_NEAR(jkr_x_of_d(-1.0), 0.302853, tol(5e-7, 1e-3));
+  EXPECT_NEAR(jkr_x_of_d(0.0), 0.763143, tol(5e-7, 1e-6));
   // Below the pull-off point there is no solution; the law clamps to d = -1.
   EXPECT_DOUBLE_EQ(jkr_x_of_d(-1.5), jkr_x_of_d(-1.0));
 }
@@ -87,27 +91,27 @@ TEST(JkrForce, CharacteristicPointsOfTheCurve) {
   const JkrScales s = paper_scales();
   const double FC = s.FC, dC = s.deltaC;
   auto F_of_d = [&](double d) { return double(jkr_force(d * dC, s)) / FC; };
-  EXPECT_NEAR(F_of_d(0.0), -8.0 / 9.0, 1e-12);   // first touch
-  EXPECT_NEAR(F_of_d(-1.0), -5.0 / 9.0, 1e-12);  // pull-off (contact breaks)
+  EXPECT_NEAR(F_of_d(0.0), -8.0 / 9.0, tol(1e-12, 1e-6));   // first touch
+  EXPECT_NEAR(F_of_d(-1.0), -5.0 / 9.0, tol(1e-12, 2e-3));  // pull-off (contact breaks)
   const double d_min = argmin(F_of_d, -1.0, 0.5);
-  EXPECT_NEAR(F_of_d(d_min), -1.0, 1e-12);       // minimum is -F_C ...
-  EXPECT_NEAR(d_min, -0.4807, 1e-4);             // ... at d = -(1/3) 3^{1/3}
+  EXPECT_NEAR(F_of_d(d_min), -1.0, tol(1e-12, 1e-6));       // minimum is -F_C ...
+  EXPECT_NEAR(d_min, -0.4807, tol(1e-4, 1e-3));             // ... at d = -(1/3) 3^{1/3}
   const double d_eq = root(F_of_d, 0.0, 5.0);
-  EXPECT_NEAR(d_eq, 1.2114, 1e-4);               // zero-load overlap (2/3) 6^{1/3}
-  EXPECT_NEAR(jkr_contact_radius(d_eq * dC, s), s.a0, 1e-9 * s.a0);  // a = a0 at zero load
+  EXPECT_NEAR(d_eq, 1.2114, 1e-4);                          // zero-load overlap (2/3) 6^{1/3}
+  EXPECT_NEAR(jkr_contact_radius(d_eq * dC, s), s.a0, tol(1e-9, 1e-6) * s.a0);  // a = a0 at zero load
 }
 
 TEST(JkrScalesAtPaperValues, MatchSection8) {
   const double Estar = effective_young(kE, kNu, kE, kNu);
-  EXPECT_NEAR(Estar, kE / (2 * (1 - kNu * kNu)), 1e-6 * kE);
+  EXPECT_NEAR(Estar, kE / (2 * (1 - kNu * kNu)), tol(1e-12, 1e-6) * kE);
   const JkrScales s = paper_scales();
   EXPECT_NEAR(s.a0, 2.37e-9, 0.005e-9);
   EXPECT_NEAR(s.deltaC, 0.025e-9, 0.0005e-9);
   EXPECT_NEAR(s.FC, 5.9e-11, 0.05e-11);
   // Definitions, independently: a0^3 = 9 pi gamma R*^2/E*, deltaC = a0^2/(2 6^{1/3} R*).
   const double Rstar = kRp / 2;
-  EXPECT_NEAR(std::pow(s.a0, 3), 9 * kPi * kGamma * Rstar * Rstar / Estar, 1e-12 * std::pow(s.a0, 3));
-  EXPECT_NEAR(s.deltaC, s.a0 * s.a0 / (2 * std::cbrt(6.0) * Rstar), 1e-12 * s.deltaC);
+  EXPECT_NEAR(std::pow(s.a0, 3), 9 * kPi * kGamma * Rstar * Rstar / Estar, tol(1e-12, 1e-6) * std::pow(s.a0, 3));
+  EXPECT_NEAR(s.deltaC, s.a0 * s.a0 / (2 * std::cbrt(6.0) * Rstar), tol(1e-12, 1e-6) * s.deltaC);
 }
 
 TEST(JkrEnergy, ForceIsEnergyGradientInOverlap) {
@@ -136,9 +140,10 @@ TEST(JkrEnergy, EqualsJohnsonElasticMinusSurfaceEnergy) {
     const double UE = 8.0 / 15 * Estar * std::pow(a, 5) / (Rstar * Rstar) - 4.0 / 3 * Estar * a * a * a / Rstar * Delta +
                       Estar * a * Delta * Delta;
     const double U = UE - 2 * kGamma * kPi * a * a;
-    EXPECT_NEAR(jkr_energy(d * s.deltaC, s), U, 1e-9 * std::fmax(std::fabs(U), s.FC * s.deltaC)) << "d=" << d;
+    EXPECT_NEAR(jkr_energy(d * s.deltaC, s), U, tol(1e-9, 1e-5) * std::fmax(std::fabs(U), s.FC * s.deltaC)) << "d=" << d;
     // The same construction gives the overlap: delta = a^2/R* - Delta.
-    EXPECT_NEAR(a * a / Rstar - Delta, d * s.deltaC, 1e-8 * s.deltaC) << "d=" << d;
+    EXPECT_NEAR(a * a / Rstar - Delta, d * s.deltaC, tol(1e-8, 1e-5) * std::fmax(1.0, std::fabs(d)) * s.deltaC)
+        << "d=" << d;
   }
 }
 
@@ -150,8 +155,8 @@ TEST(Hertz, ForceEnergyRadiusAndJkrLimit) {
   EXPECT_EQ(hertz_contact_radius(-1e-10, Rstar), 0.0);
   const double delta = 0.1e-9;
   EXPECT_NEAR(hertz_force(delta, Rstar, Estar), 4.0 / 3 * Estar * std::sqrt(Rstar) * std::pow(delta, 1.5),
-              1e-12 * hertz_force(delta, Rstar, Estar));
-  EXPECT_NEAR(hertz_contact_radius(delta, Rstar), std::sqrt(Rstar * delta), 1e-20);
+              tol(1e-12, 1e-6) * hertz_force(delta, Rstar, Estar));
+  EXPECT_NEAR(hertz_contact_radius(delta, Rstar), std::sqrt(Rstar * delta), tol(1e-12, 1e-6) * std::sqrt(Rstar * delta));
   if (double_precision()) {
     auto U = [&](double x) { return double(hertz_energy(x, Rstar, Estar)); };
     for (double dl : {1e-12, 1e-11, 1e-10, 1e-9, 5e-9}) {
@@ -177,9 +182,9 @@ TEST(Hertz, ForceEnergyRadiusAndJkrLimit) {
 }
 
 TEST(EffectiveModuli, Definitions) {
-  EXPECT_NEAR(effective_shear(kE, kNu, kE, kNu), kE / (4 * (2 - kNu) * (1 + kNu)), 1e-6 * kE);
+  EXPECT_NEAR(effective_shear(kE, kNu, kE, kNu), kE / (4 * (2 - kNu) * (1 + kNu)), tol(1e-12, 1e-6) * kE);
   // A rigid partner contributes nothing: E* -> E/(1-nu^2).
-  EXPECT_NEAR(effective_young(kE, kNu, 1e30, 0.3), kE / (1 - kNu * kNu), 1e-9 * kE);
+  EXPECT_NEAR(effective_young(kE, kNu, 1e30, 0.3), kE / (1 - kNu * kNu), tol(1e-12, 1e-6) * kE);
   EXPECT_DOUBLE_EQ(effective_young(kE, kNu, 3e9, 0.3), effective_young(3e9, 0.3, kE, kNu));
 }
 
@@ -189,14 +194,14 @@ TEST(NormalDamping, AlphaPolynomialAndCoefficient) {
   for (double e : {0.0, 0.1, 0.5, 0.9, 1.0}) {
     double expect = 0;
     for (int k = 0; k < 7; ++k) expect += c[k] * std::pow(e, k);
-    EXPECT_NEAR(damping_alpha(e), expect, 1e-12);
+    EXPECT_NEAR(damping_alpha(e), expect, tol(1e-12, 2e-6));
   }
   EXPECT_NEAR(damping_alpha(1.0), 0.0, 1e-3);  // perfectly elastic: no damping
   for (double e = 0.0; e < 1.0; e += 0.01) EXPECT_GT(damping_alpha(e), damping_alpha(e + 0.01));  // monotone
   const double mstar = 4.1e-18, a = 1e-9, Estar = 8.3e8;
   EXPECT_NEAR(normal_damping_coefficient(0.5, mstar, a, Estar),
               std::sqrt(2.0) * damping_alpha(0.5) * std::sqrt(mstar * 4.0 / 3 * Estar * a),
-              1e-12 * normal_damping_coefficient(0.5, mstar, a, Estar));
+              tol(1e-12, 1e-6) * normal_damping_coefficient(0.5, mstar, a, Estar));
 }
 
 TEST(NormalDamping, HertzDashpotRestitutionIndependentOfSpeed) {

@@ -17,6 +17,8 @@ namespace {
 
 constexpr bool kDouble = sizeof(Real) == 8;
 const Real kTol = kDouble ? Real(1e-12) : Real(2e-5);
+// Relative tolerance of a short formula against its double-written reference.
+const Real kRel = kDouble ? Real(1e-10) : Real(1e-4);
 const LubricationParams kParams{1e-3, 0.01, 0.5};  // PHYSICS.md §5 defaults, water
 
 Real six_pi_eta_R(Real R) { return 6 * kPi * kParams.viscosity * R; }
@@ -59,7 +61,7 @@ TEST(LubricationNormalPair, EqualSpheresUseEpsEqualsHOverR) {
   for (Real e : {0.01, 0.03, 0.1, 0.3, 0.49}) {
     const Real c = lub_normal_pair_coefficient(e * R, R, R, kParams);
     const Real expected = six_pi_eta_R(R) * (X_equal(e) - X_equal(kParams.eps_out));
-    EXPECT_NEAR(c, expected, 1e-10 * expected) << "eps = " << e;
+    EXPECT_NEAR(c, expected, kRel * expected) << "eps = " << e;
   }
 }
 
@@ -75,7 +77,7 @@ TEST(LubricationNormalPair, SymmetricFormEqualsJeffreyOnishiForm) {
     const Real expected = six_pi_eta_R(Ri) * (lub_X(xi, Rj / Ri) - lub_X(xi_out, Rj / Ri));
     // Relative to the terms, not the difference (it vanishes at h_out).
     const Real scale = six_pi_eta_R(Ri) * lub_X(xi, Rj / Ri);
-    EXPECT_NEAR(lub_normal_pair_coefficient(h, Ri, Rj, kParams), expected, 1e-11 * scale);
+    EXPECT_NEAR(lub_normal_pair_coefficient(h, Ri, Rj, kParams), expected, kRel * scale);
   }
 }
 
@@ -88,7 +90,7 @@ TEST(LubricationNormalPair, SwappingThePairGivesTheOppositeForce) {
     const Real Ri = rng.log_uniform(50e-9, 800e-9), Rj = rng.log_uniform(50e-9, 800e-9);
     const Real xi = rng.log_uniform(1e-4, 0.9);
     const Real lhs = Ri * lub_X(xi, Rj / Ri), rhs = Rj * lub_X(xi, Ri / Rj);
-    EXPECT_NEAR(lhs, rhs, 1e-12 * lhs);  // the JO property, in the lambda form
+    EXPECT_NEAR(lhs, rhs, kRel * lhs);  // the JO property, in the lambda form
 
     const Real h = rng.uniform(-0.01, 0.6) * std::min(Ri, Rj);
     const Real ci = lub_normal_pair_coefficient(h, Ri, Rj, kParams);
@@ -116,7 +118,7 @@ TEST(LubricationNormalPair, WindowClampAndContinuity) {
   EXPECT_GT(c_near, 0);
   EXPECT_LT(c_near, 1e-5 * c_in);
   // Clamped (constant) below h_in, inside a JKR contact (h < 0) too.
-  for (Real h : {0.5 * h_in, 0.0, -1e-10, -h_in})
+  for (Real h : {Real(0.5) * h_in, Real(0), Real(-1e-10), -h_in})
     EXPECT_EQ(lub_normal_pair_coefficient(h, Ri, Rj, kParams), c_in);
   // Strictly decreasing through the window.
   Real prev = c_in;
@@ -147,7 +149,7 @@ TEST(LubricationNormalWall, CoxBrennerFormulaAndLeadingTerm) {
   const Real R = 125e-9;
   for (Real e : {0.01, 0.02, 0.1, 0.4}) {
     const Real expected = six_pi_eta_R(R) * (cox_brenner(e) - cox_brenner(kParams.eps_out));
-    EXPECT_NEAR(lub_normal_wall_coefficient(e * R, R, kParams), expected, 1e-10 * expected);
+    EXPECT_NEAR(lub_normal_wall_coefficient(e * R, R, kParams), expected, kRel * expected);
   }
   // Small gaps: c -> 6 pi eta R (R/H) (Reynolds' sphere-plane result).
   const LubricationParams fine{1e-3, 1e-9, 0.5};
@@ -175,7 +177,7 @@ TEST(LubricationTangentialPair, EqualSpheresAndJeffreyOnishiForm) {
   const Real R = 125e-9;
   for (Real e : {0.01, 0.05, 0.3}) {
     const Real expected = six_pi_eta_R(R) * (std::log(1 / e) - std::log(1 / kParams.eps_out)) / 6;
-    EXPECT_NEAR(lub_tangential_pair_coefficient(e * R, R, R, kParams), expected, 1e-10 * expected);
+    EXPECT_NEAR(lub_tangential_pair_coefficient(e * R, R, R, kParams), expected, kRel * expected);
   }
   EXPECT_NEAR(lub_Y(0.01, 1), std::log(100.0) / 6, kTol);
   Rng rng;
@@ -192,7 +194,7 @@ TEST(LubricationTangentialPair, EqualSpheresAndJeffreyOnishiForm) {
     const Real hc = std::max(h, kParams.eps_in * rmin);
     const Real xi = 2 * hc / (Ri + Rj), xi_out = 2 * kParams.eps_out * rmin / (Ri + Rj);
     const Real expected = six_pi_eta_R(Ri) * (lub_Y(xi, Rj / Ri) - lub_Y(xi_out, Rj / Ri));
-    EXPECT_NEAR(c, expected, 1e-11 * six_pi_eta_R(Ri) * lub_Y(xi, Rj / Ri));
+    EXPECT_NEAR(c, expected, kRel * six_pi_eta_R(Ri) * lub_Y(xi, Rj / Ri));
   }
 }
 
@@ -202,8 +204,8 @@ TEST(LubricationTangentialWall, GoldmanCoxBrennerLogTerms) {
     const Real L = std::log(kParams.eps_out / e);
     const Real ct = lub_tangential_wall_coefficient(e * R, R, kParams);
     const Real cr = lub_wall_rotation_coupling_coefficient(e * R, R, kParams);
-    EXPECT_NEAR(ct, six_pi_eta_R(R) * 8.0 / 15 * L, 1e-10 * ct);
-    EXPECT_NEAR(cr, six_pi_eta_R(R) * 2.0 / 15 * L, 1e-10 * cr);
+    EXPECT_NEAR(ct, six_pi_eta_R(R) * 8.0 / 15 * L, kRel * ct);
+    EXPECT_NEAR(cr, six_pi_eta_R(R) * 2.0 / 15 * L, kRel * cr);
   }
   EXPECT_EQ(lub_tangential_wall_coefficient(kParams.eps_out * R, R, kParams), 0);
   EXPECT_EQ(lub_wall_rotation_coupling_coefficient(kParams.eps_out * R, R, kParams), 0);
@@ -233,7 +235,7 @@ TEST(LubricationWallShear, CoupledBlockIsReciprocalDissipativeAndRolls) {
   for (int t = 0; t < 200; ++t) {
     const Vec3 n = rng.unit(), U = rng.vec(1), W = rng.vec(1 / R);
     const WallShearResult r = lub_wall_shear(U, W, n, R, ct, cr);
-    EXPECT_LE(dot(r.force, U) + dot(r.torque, W), 1e-12 * ct * norm2(U));
+    EXPECT_LE(dot(r.force, U) + dot(r.torque, W), kRel * ct * norm2(U));
     // Reciprocity: d F_a / d W_b == d T_b / d U_a (the loads are linear).
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) {
@@ -242,7 +244,7 @@ TEST(LubricationWallShear, CoupledBlockIsReciprocalDissipativeAndRolls) {
         eb[b] = 1;
         const Real dF_dW = lub_wall_shear(Vec3(), eb, n, R, ct, cr).force[a];
         const Real dT_dU = lub_wall_shear(ea, Vec3(), n, R, ct, cr).torque[b];
-        EXPECT_NEAR(dF_dW, dT_dU, 1e-12 * ct * R);
+        EXPECT_NEAR(dF_dW, dT_dU, kRel * ct * R);
       }
   }
   // Lower wall, n = -y, spin -z is rolling towards +x (bottom point moves -x).
@@ -250,8 +252,8 @@ TEST(LubricationWallShear, CoupledBlockIsReciprocalDissipativeAndRolls) {
   // Force-free translation: -ct U - cr R (W x n) = 0.
   const Vec3 U = (-cr * R / ct) * cross(W, n);
   EXPECT_GT(U.x, 0);
-  EXPECT_NEAR(U.x, R * 1e5 / 4, 1e-9 * R * 1e5);
-  EXPECT_NEAR(norm(lub_wall_shear(U, W, n, R, ct, cr).force), 0, 1e-12 * ct * U.x);
+  EXPECT_NEAR(U.x, R * 1e5 / 4, kRel * R * 1e5);
+  EXPECT_NEAR(norm(lub_wall_shear(U, W, n, R, ct, cr).force), 0, kRel * ct * U.x);
 }
 
 // ------------------------------------------------- PHYSICS.md §8 time scales

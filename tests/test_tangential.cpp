@@ -196,7 +196,7 @@ TEST(Sliding, ElasticBelowCapIsReversible) {
   for (int i = 0; i < 500; ++i) s = sliding_force(s, n, w, 1.0, 0.0, 1.0, 1e-10).spring;
   EXPECT_GT(norm(s), 0);
   for (int i = 0; i < 500; ++i) s = sliding_force(s, n, -w, 1.0, 0.0, 1.0, 1e-10).spring;
-  EXPECT_LT(norm(s), 1e-9 * 500 * 1e-10 * norm(w));
+  EXPECT_LT(norm(s), 10 * kTol * 500 * 1e-10 * norm(w));
 }
 
 // ------------------------------------------------------------------ twisting
@@ -233,8 +233,9 @@ TEST(Rolling, BelowCapLinearNeverAboveCapResetConsistent) {
     const Vec3 n = rng.unit();
     const Vec3 a_old = rng.tangent(n, 1.0) + rng.uniform(-0.01, 0.01) * n;
     const Vec3 om = rng.tangent(n, 1e6);
-    const Real kR = rng.uniform(1e-20, 1e-18), etaR = rng.uniform(0, 1e-26), dt = 1e-10;
-    const Real Mcap = rng.uniform(0, 1e-18);
+    // Magnitudes of a 125 nm contact: kR ~ 4 F_C R* ~ 1.5e-17 N m, etaR ~ etaN R*^2.
+    const Real kR = rng.uniform(1e-18, 1e-16), etaR = rng.uniform(0, 1e-23), dt = 1e-10;
+    const Real Mcap = rng.uniform(1e-18, 1e-17);
     const RollResult r = rolling_moment(a_old, n, om, kR, etaR, Mcap, dt);
     ASSERT_LE(norm(r.moment), Mcap * (1 + kTol));
     const Vec3 angle = project_spring(a_old, n) + dt * om;
@@ -367,7 +368,7 @@ TEST(ContactVelocity, DashpotWithDocumentedTorquesDissipates) {
     const Vec3 wt = tangential_part(contact_velocity_pair(vi, vj, wi, wj, Ri, Rj, n), n);
     const Vec3 F = sliding_force(Vec3(), n, wt, 0.0, eta, 1e30, 0).force;
     const Real power = dot(F, vi) - dot(F, vj) + dot(Ri * cross(n, F), wi) + dot(Rj * cross(n, F), wj);
-    EXPECT_NEAR(power, -eta * norm2(wt), 1e-6 * eta * norm2(wt));
+    EXPECT_NEAR(power, -eta * norm2(wt), (kDouble ? 1e-6 : 1e-3) * eta * norm2(wt));
   }
 }
 

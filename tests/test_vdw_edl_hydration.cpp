@@ -24,6 +24,8 @@ constexpr double kGamma = 1e-4;     // J/m^2
 constexpr double kEstar = 1.6e9 / (2.0 * (1.0 - 0.2 * 0.2));
 
 bool double_precision() { return sizeof(Real) == sizeof(double); }
+// Tolerance for the double build, and the looser one the float build can meet.
+double tol(double for_double, double for_float) { return double_precision() ? for_double : for_float; }
 
 // Central difference -dU/dgap with a step relative to the gap (all these laws
 // vary on a length scale >= the gap itself, or the Debye length).
@@ -135,13 +137,13 @@ TEST(DoubleLayer, ParametersAndEqualRadiusForm) {
   // Equal radii, R* = Rp/2: U = 2 pi eps0 epsr Rp psi^2 ln(1 + e^{-kappa h}) (eq. 11).
   const double h = 3e-9;
   const double U_eq11 = 2 * kPi * kVacuumPermittivity * eps_r * kRp * psi * psi * std::log1p(std::exp(-h / debye));
-  EXPECT_NEAR(edl_energy(h, kRp / 2, p), U_eq11, 1e-12 * U_eq11);
+  EXPECT_NEAR(edl_energy(h, kRp / 2, p), U_eq11, tol(1e-12, 1e-6) * U_eq11);
   const double F_eq11 = 2 * kPi * kVacuumPermittivity * eps_r * kRp * psi * psi / debye * std::exp(-h / debye) /
                         (1 + std::exp(-h / debye));
-  EXPECT_NEAR(edl_force(h, kRp / 2, p), F_eq11, 1e-12 * F_eq11);
+  EXPECT_NEAR(edl_force(h, kRp / 2, p), F_eq11, tol(1e-12, 1e-6) * F_eq11);
   // Contact values and psi = 0 switch-off.
-  EXPECT_NEAR(edl_energy(0, kRp / 2, p), p.prefactor * kRp / 2 * std::log(2.0), 1e-14 * p.prefactor * kRp);
-  EXPECT_NEAR(edl_force(0, kRp / 2, p), p.prefactor * kRp / 2 * p.kappa / 2, 1e-14 * p.prefactor * kRp * p.kappa);
+  EXPECT_NEAR(edl_energy(0, kRp / 2, p), p.prefactor * kRp / 2 * std::log(2.0), tol(1e-14, 1e-6) * p.prefactor * kRp);
+  EXPECT_NEAR(edl_force(0, kRp / 2, p), p.prefactor * kRp / 2 * p.kappa / 2, tol(1e-14, 1e-6) * p.prefactor * kRp * p.kappa);
   EXPECT_EQ(edl_force(h, kRp / 2, make_double_layer(eps_r, 0.0, debye)), 0.0);
   // No overflow far inside or far outside.
   EXPECT_TRUE(std::isfinite(edl_energy(-1e-6, kRp / 2, p)));
@@ -182,19 +184,19 @@ TEST(Hydration, PaperFormAndLinearContinuation) {
   const double k0 = kPi * kRp * p.F0;  // contact stiffness, PHYSICS.md §8 quotes ~79 N/m
   EXPECT_NEAR(k0, 79.0, 0.5);
   const double H = 0.5e-9;
-  EXPECT_NEAR(hydration_force(H, kRp, p), k0 * p.delta0 * std::exp(-H / p.delta0), 1e-12 * k0 * p.delta0);
+  EXPECT_NEAR(hydration_force(H, kRp, p), k0 * p.delta0 * std::exp(-H / p.delta0), tol(1e-12, 1e-6) * k0 * p.delta0);
   EXPECT_NEAR(hydration_energy(H, kRp, p), k0 * p.delta0 * p.delta0 * std::exp(-H / p.delta0),
-              1e-12 * k0 * p.delta0 * p.delta0);
+              tol(1e-12, 1e-6) * k0 * p.delta0 * p.delta0);
   // Continuation: value and slope match at H = 0; straight line inside.
   const double F0 = hydration_force(0.0, kRp, p);
   EXPECT_NEAR(hydration_force(-1e-25, kRp, p), F0, 1e-12 * F0);
-  const double eps = 1e-13;  // one-sided slopes differ by O(eps/delta0) ~ 2e-4
+  const double eps = tol(1e-13, 1e-12);  // one-sided slopes differ by O(eps/delta0) ~ 2e-4 (double)
   const double slope_left = (F0 - hydration_force(-eps, kRp, p)) / eps;
   const double slope_right = (hydration_force(eps, kRp, p) - F0) / eps;
-  EXPECT_NEAR(slope_left, -k0, 1e-6 * k0);
-  EXPECT_NEAR(slope_right, -k0, 1e-3 * k0);
+  EXPECT_NEAR(slope_left, -k0, tol(1e-6, 1e-2) * k0);
+  EXPECT_NEAR(slope_right, -k0, tol(1e-3, 1e-2) * k0);
   const double slope_in = (hydration_force(-2e-9, kRp, p) - hydration_force(-1e-9, kRp, p)) / (-1e-9);
-  EXPECT_NEAR(slope_in, -k0, 1e-9 * k0);
+  EXPECT_NEAR(slope_in, -k0, tol(1e-9, 1e-5) * k0);
   EXPECT_TRUE(std::isfinite(hydration_force(-100e-9, kRp, p)));
   EXPECT_NEAR(hydration_energy(-1e-25, kRp, p), hydration_energy(1e-25, kRp, p), 1e-12 * k0 * p.delta0 * p.delta0);
 }

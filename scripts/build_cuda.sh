@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Compile-only CUDA build (no GPU needed): the library, the program, every
+# test and (BENCH=1) the benchmarks, with the CUDA Kokkos 3.4 that
+# `scripts/setup.sh --cuda` builds (nvidia-cuda-toolkit 11.8, g++-11, sm_80;
+# sm_80 code carries PTX, which a newer driver JIT-compiles for sm_90).
+#   scripts/build_cuda.sh [extra cmake configure args]
+#   env: BENCH=1 (also perf/coagflow_bench)  JOBS=2  BUNDLE=1 (copy the
+#        shared libraries the binaries need into build/cuda/runtime-libs, for
+#        a GPU machine without network; perf/gpu.sh uses them)
+# Keeps /usr/bin (CUDA 11.8's nvcc) ahead of /usr/local/cuda/bin (CUDA 13
+# does not build Kokkos 3.4).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cache=${COAGFLOW_CACHE:-$HOME/.cache/coagflow}
+[ -f "$cache/kokkos-cuda/.done" ] || "$root/scripts/setup.sh" --cuda
+export PATH=/usr/bin:$PATH NVCC_WRAPPER_DEFAULT_COMPILER=g++-11
+cd "$root"
+perf=OFF
+[ "${BENCH:-0}" = 1 ] && perf=ON
+cmake --preset cuda -DCOAGFLOW_BUILD_PERF=$perf "$@"
+cmake --build --preset cuda -j "${JOBS:-2}"
+echo "build_cuda: built into $root/build/cuda"
+if [ "${BUNDLE:-0}" = 1 ]; then
+  libs=$root/build/cuda/runtime-libs
+  mkdir -p "$libs"
+  for exe in build/cuda/coagflow build/cuda/tests/test_* build/cuda/perf/coagflow_bench; do
+    [ -x "$exe" ] || continue
+    # Everything but glibc itself and the CUDA driver, which the GPU machine has.
+    ldd "$exe" | awk '/=> \//{print $3}' | grep -Ev '/(libc|libm|libdl|librt|libpthread|ld-linux[^/]*|libcuda)\.so' |
+      xargs -r -I{} cp -Lu {} "$libs/"
+  done
+  echo "build_cuda: runtime libraries in $libs ($(du -sh "$libs" | cut -f1))"
+fi

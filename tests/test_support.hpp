@@ -1,0 +1,95 @@
+#pragma once
+// Small systems for integration tests: particles at given positions with
+// given velocities, the scene's interaction laws, and a TimeStepper.
+#include <memory>
+#include <vector>
+
+#include "core/contacts.hpp"
+#include "core/particles.hpp"
+#include "core/scene.hpp"
+#include "core/scene_io.hpp"
+#include "core/time_stepper.hpp"
+#include "kernels/interaction_setup.hpp"
+
+namespace coagflow::testing {
+
+struct TestSystem {
+  Scene scene;
+  Particles P;
+  ContactStore C;
+  InteractionParams ip;
+  std::unique_ptr<TimeStepper> stepper;
+  FlowAtParticles flow;  // prescribed shear at scene.flow.shear_rate
+
+  // Host copies.
+  std::vector<double> x() const { return copy(P.x); }
+  std::vector<double> v() const { return copy(P.v); }
+  std::vector<double> omega() const { return copy(P.omega); }
+  std::vector<double> force() const { return copy(P.force); }
+  std::vector<double> torque() const { return copy(P.torque); }
+  StepStats step() { return stepper->step(flow); }
+  void run(long long steps) { for (long long k = 0; k < steps; ++k) stepper->step(flow); }
+  int contacts_of(int i) const {
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), C.partner);
+    int c = 0;
+    for (int s = 0; s < kMaxContacts; ++s) c += h(i, s) >= 0;
+    return c;
+  }
+
+  static std::vector<double> copy(const VecView& v) {
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
+    return std::vector<double>(h.data(), h.data() + h.size());
+  }
+};
+
+// x, v, omega: n*3 row-major (v, omega may be empty = zero); radius: n (empty = scene radius).
+// L: box edge (0 = box_length(scene)). `interaction_tweak` may edit the interaction
+// parameters (e.g. switch a term off) before the stepper is built.
+template <class Tweak = void (*)(InteractionParams&)>
+inline std::unique_ptr<TestSystem> make_system(const Scene& scene_in, const std::vector<double>& x,
+                                               const std::vector<double>& v = {}, const std::vector<double>& omega = {},
+                                               std::vector<double> radius = {}, double L = 0,
+                                               StepperOptions opt = StepperOptions{},
+                                               Tweak interaction_tweak = [](InteractionParams&) {}) {
+  auto sys = std::make_unique<TestSystem>();
+  sys->scene = scene_in;
+  const int n = static_cast<int>(x.size() / 3);
+  if (L <= 0) L = box_length(scene_in);
+  if (radius.empty()) radius.assign(n, scene_in.particles.radius);
+  sys->P = Particles(n);
+  sys->C = ContactStore(n);
+  auto hx = Kokkos::create_mirror_view(sys->P.x);
+  auto hv = Kokkos::create_mirror_view(sys->P.v);
+  auto hw = Kokkos::create_mirror_view(sys->P.omega);
+  auto hr = Kokkos::create_mirror_view(sys->P.radius);
+  auto hm = Kokkos::create_mirror_view(sys->P.mass);
+  auto hI = Kokkos::create_mirror_view(sys->P.inertia);
+  auto hid = Kokkos::create_mirror_view(sys->P.id);
+  for (int i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) {
+      hx(i, d) = x[3 * i + d];
+      hv(i, d) = v.empty() ? 0.0 : v[3 * i + d];
+      hw(i, d) = omega.empty() ? 0.0 : omega[3 * i + d];
+    }
+    hr(i) = radius[i];
+    hm(i) = (4.0 / 3.0) * kPi * radius[i] * radius[i] * radius[i] * scene_in.particles.density;
+    hI(i) = 0.4 * hm(i) * radius[i] * radius[i];
+    hid(i) = i;
+  }
+  Kokkos::deep_copy(sys->P.x, hx);
+  Kokkos::deep_copy(sys->P.v, hv);
+  Kokkos::deep_copy(sys->P.omega, hw);
+  Kokkos::deep_copy(sys->P.radius, hr);
+  Kokkos::deep_copy(sys->P.mass, hm);
+  Kokkos::deep_copy(sys->P.inertia, hI);
+  Kokkos::deep_copy(sys->P.id, hid);
+  sys->ip = make_interaction_params(scene_in, L, scene_in.particles.radius);
+  interaction_tweak(sys->ip);
+  if (opt.skin <= 0) opt.skin = scene_in.time.skin * scene_in.particles.radius;
+  sys->stepper = std::make_unique<TimeStepper>(sys->P, sys->C, sys->ip, opt);
+  sys->flow.prescribed = true;
+  sys->flow.shear_rate = scene_in.flow.shear_rate;
+  return sys;
+}
+
+}  // namespace coagflow::testing
