@@ -102,7 +102,7 @@ int command_run(const std::string& scene_path, std::string run_dir, const std::v
   return run_simulation(s, opt);
 }
 
-int command_resume(const std::string& run_dir) {
+int command_resume(const std::string& run_dir, const std::vector<std::string>& overrides) {
   const std::string scene_path = run_dir + "/scene.toml";
   if (!fs::exists(run_dir + "/checkpoint.h5")) {
     std::fprintf(stderr, "coagflow: %s/checkpoint.h5 not found: nothing to resume\n", run_dir.c_str());
@@ -110,7 +110,7 @@ int command_resume(const std::string& run_dir) {
   }
   Scene s;
   try {
-    s = load_scene(scene_path);
+    s = load_scene(scene_path, overrides);
   } catch (const SceneError& e) {
     std::fprintf(stderr, "coagflow: %s\n", e.what());
     return 2;

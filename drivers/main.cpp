@@ -1,7 +1,7 @@
 // The coagflow command line (names fixed by INTERFACE.md):
 //   coagflow run SCENE.toml [-o RUN_DIR] [--set section.key=value ...] [--force]
 //   coagflow check SCENE.toml [--set ...]
-//   coagflow resume RUN_DIR
+//   coagflow resume RUN_DIR [--set section.key=value ...]
 //   coagflow sweep SWEEP.toml [-o DIR]
 //   coagflow --version
 // Exit codes: 0 ok, 2 bad scene or arguments, 3 stopped by the stability guard, 1 anything else.
@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   check->add_option("--set", overrides, "override a scene key: section.key=value");
   auto* resume = app.add_subcommand("resume", "continue a run from its checkpoint.h5");
   resume->add_option("run_dir", run_dir, "run folder")->required();
+  resume->add_option("--set", overrides, "override a key of the run's scene, e.g. time.end_tGphi=5 to run longer");
   auto* sweep = app.add_subcommand("sweep", "run a base scene over a list or grid of parameter values");
   sweep->add_option("sweep", sweep_path, "sweep file (TOML)")->required();
   sweep->add_option("-o,--output", run_dir, "folder for the run folders and the combined table");
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
   Kokkos::ScopeGuard kokkos(argc, argv);
   if (check->parsed()) return coagflow::command_check(scene_path, overrides);
   if (run->parsed()) return coagflow::command_run(scene_path, run_dir, overrides, force);
-  if (resume->parsed()) return coagflow::command_resume(run_dir);
+  if (resume->parsed()) return coagflow::command_resume(run_dir, overrides);
   if (sweep->parsed()) return coagflow::command_sweep(sweep_path, run_dir, force);
   return 2;
 }

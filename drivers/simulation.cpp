@@ -179,8 +179,9 @@ int Simulation::run() {
   if (!opt_.resume) {
     for (const char* f : {"timeseries.csv", "summary.json", "snapshots.h5", "snapshots.xdmf", "checkpoint.h5", "log.txt"})
       fs::remove(dir + "/" + f);
-    io::write_text_atomic(dir + "/scene.toml", scene_to_toml(scene_));
   }
+  // Written on resume too: `resume --set` may have extended the run.
+  io::write_text_atomic(dir + "/scene.toml", scene_to_toml(scene_));
   const double G = scene_.flow.shear_rate, phi = scene_.scene.volume_fraction, dt = scene_.time.dt;
   double end_t = std::numeric_limits<double>::infinity();
   if (scene_.time.end_time > 0) end_t = scene_.time.end_time;
@@ -195,6 +196,7 @@ int Simulation::run() {
 
   series_ = std::make_unique<io::TimeseriesWriter>(dir + "/timeseries.csv", kColumns, opt_.resume);
   snapshots_ = std::make_unique<io::SnapshotWriter>(dir, L_, fluid_ ? fluid_->cells() : 0, opt_.resume);
+  if (opt_.resume) snapshots_->drop_frames_after_step(stepper_->steps());
   std::ostringstream head;
   head << "coagflow " << COAGFLOW_VERSION << " (" << COAGFLOW_GIT_REV << "), backend " << backend_name() << ", precision "
        << kPrecisionName << "\n"

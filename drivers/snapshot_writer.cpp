@@ -129,9 +129,9 @@ void SnapshotWriter::create_file() {
       for (std::size_t j = 0; j < c; ++j)
         for (std::size_t k = 0; k < c; ++k) {
           double* p = &centres[((i * c + j) * c + k) * 3];
-          p[0] = (i + 0.5) * dx;
-          p[1] = (j + 0.5) * dx;
-          p[2] = (k + 0.5) * dx;
+          p[0] = (static_cast<double>(i) + 0.5) * dx;
+          p[1] = (static_cast<double>(j) + 0.5) * dx;
+          p[2] = (static_cast<double>(k) + 0.5) * dx;
         }
     const auto hc = static_cast<hsize_t>(c);
     h5::Handle grid = h5::create_group(file.get(), "grid");

@@ -11,3 +11,7 @@ foreach(src ${COAGFLOW_TEST_SOURCES})
                                              COAGFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false")
 endforeach()
+# End-to-end tests run the program itself.
+if(TARGET coagflow AND TARGET test_cli_run)
+  add_dependencies(test_cli_run coagflow)
+endif()

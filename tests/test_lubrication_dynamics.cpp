@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <random>
 #include <vector>
@@ -201,6 +202,9 @@ void expect_follows_reference(const std::vector<Crossing>& sim, const std::vecto
                               const Resistance& lub, LD h0, double rel) {
   ASSERT_EQ(sim.size(), ref.size());
   const LD I0 = lub.integral(h0) + ode.c_drag * h0;
+  double worst = 0;
+  for (size_t k = 0; k < sim.size(); ++k) worst = std::max(worst, std::fabs(double(sim[k].t / ref[k].t) - 1));
+  std::printf("  largest relative deviation of the arrival times from the reference: %.2e\n", worst);
   for (size_t k = 0; k < sim.size(); ++k) {
     SCOPED_TRACE("gap level eps = " + std::to_string(double(sim[k].level / lub.R)));
     ASSERT_GT(ref[k].t, 0) << "reference never reached the level";
@@ -545,7 +549,7 @@ TEST(ImplicitResistance, WithoutPairLinksTheSolveIsDirect) {
 
 namespace {
 
-constexpr double kPush = 1e-10;  // N: about 2 F_C at gamma = 0.1 mJ/m^2; the approach takes ~3 us
+constexpr double kPush = 2e-10;  // N: ~3 F_C at gamma = 0.1 mJ/m^2; the approach takes ~1.5 us
 
 void run_pair_approach(bool drag) {
   const double h0 = kEpsOut * kR;
@@ -594,9 +598,13 @@ TEST(LubricationDynamics, ReferenceSolverMatchesTheLeadingTermClosedForm) {
     ASSERT_GT(c.t, 0);
     const LD invariant = mstar * c.hdot + k * std::log(c.level) + F * c.t - k * std::log(h0);
     EXPECT_NEAR(double(invariant / (F * c.t)), 0.0, 1e-9);
-    const LD t_closed = k * std::log(h0 / c.level) / F;  // overdamped: inertia neglected
-    EXPECT_NEAR(double(c.t / t_closed), 1.0, 1e-3);
-    EXPECT_NEAR(double(c.hdot / (-F * c.level / k)), 1.0, 1e-3);
+    // Quasi-steady rate with its first inertial correction,
+    //   h' = -(F h/k)(1 + m* F h/k^2),
+    // and the time from the first integral with that rate.
+    const LD hdot_qs = -(F * c.level / k) * (1 + mstar * F * c.level / (k * k));
+    const LD t_closed = (k * std::log(h0 / c.level) - mstar * hdot_qs) / F;
+    EXPECT_NEAR(double(c.t / t_closed), 1.0, 1e-4);
+    EXPECT_NEAR(double(c.hdot / hdot_qs), 1.0, 1e-4);
   }
 }
 

@@ -94,7 +94,7 @@ TEST(PairKernel, SlidingForceIsCappedAtCoulombLimit) {
     const V vel = {0, 0, 0, 0, 0, 2e-3};  // b moves along +z
     double largest = 0;
     for (int k = 0; k < 400; ++k) {
-      evaluate(*bp.sys, bp.x0, vel, V(6, 0.0), 1e-10);
+      evaluate(*bp.sys, bp.x0, vel, V(6, 0.0), 1e-10, false);
       const V F = bp.sys->force();
       const Vec n{1, 0, 0};
       const Vec Ft = tangential(at(F, 0), n);
@@ -119,7 +119,7 @@ TEST(PairKernel, TwistingMomentIsCapped) {
     const V om = {1e6, 0, 0, 0, 0, 0};
     double largest = 0;
     for (int k = 0; k < 400; ++k) {
-      evaluate(*bp.sys, bp.x0, V(6, 0.0), om, 1e-10);
+      evaluate(*bp.sys, bp.x0, V(6, 0.0), om, 1e-10, false);
       const V T = bp.sys->torque();
       largest = std::max(largest, std::fabs(T[0]));
       ASSERT_LE(std::fabs(T[0]), cap * (1 + 1e-12)) << "overlap " << d;
@@ -144,7 +144,7 @@ TEST(PairKernel, RollingMomentIsCapped) {
     double largest = 0;
     for (int k = 0; k < 200; ++k) {
       // A long history step: the rolling spring needs ~1 rad to reach its cap.
-      evaluate(*bp.sys, bp.x0, V(6, 0.0), om, 1e-7);
+      evaluate(*bp.sys, bp.x0, V(6, 0.0), om, 1e-7, false);
       const V F = bp.sys->force();
       const V T = bp.sys->torque();
       ASSERT_NEAR(std::hypot(F[1], F[2]), 0.0, 1e-12 * bp.js.FC) << "rolling must not slide";
@@ -219,8 +219,14 @@ TEST(PairKernel, LoadedSpringRotatesWithThePair) {
   const Vec n = (1.0 / normv(at(x, 1) - at(x, 0))) * (at(x, 1) - at(x, 0));
   const Vec t = crossv({0, 0, 1}, n);
   const V F = bp.sys->force();  // w = 0 in a rigid rotation: no damping force, only the spring
-  EXPECT_NEAR(dotv(at(F, 0), t), ft_y, 1e-9 * cap);
-  EXPECT_NEAR(F[2], ft_z, 1e-9 * cap);
+  const double f0 = std::hypot(ft_y, ft_z);
+  EXPECT_NEAR(std::hypot(dotv(at(F, 0), t), F[2]), f0, 1e-12 * f0) << "the spring keeps its length";
+  // Projecting onto the new tangent plane and restoring the length is a
+  // rotation up to O(dphi^2) a step: over the angle phi the direction errs by
+  // at most ~phi dphi (tangential.hpp; it vanishes linearly with the step).
+  const double phi = rot.Omega * rot.dt * steps, dphi = rot.Omega * rot.dt;
+  EXPECT_NEAR(dotv(at(F, 0), t), ft_y, phi * dphi * f0);
+  EXPECT_NEAR(F[2], ft_z, phi * dphi * f0);
 }
 
 // A random dense cluster (polydisperse, straddling the periodic boundary,

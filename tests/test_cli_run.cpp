@@ -1,0 +1,161 @@
+// End to end through the `coagflow` program: a run folder with every file,
+// exit codes for bad input, no overwrite without --force, and a resumed run
+// that ends in exactly the state of an uninterrupted one.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBin = std::string(COAGFLOW_BINARY_DIR) + "/coagflow";
+const std::string kWork = std::string(COAGFLOW_BINARY_DIR) + "/test_cli_work";
+
+int run(const std::string& args, std::string* err = nullptr) {
+  const std::string errfile = kWork + "/stderr.txt";
+  const int rc = std::system((kBin + " " + args + " > " + kWork + "/stdout.txt 2> " + errfile).c_str());
+  if (err) {
+    std::ifstream in(errfile);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  return WEXITSTATUS(rc);
+}
+
+std::string write_scene(const std::string& name, const std::string& text) {
+  const std::string path = kWork + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kSmallScene = R"(
+[scene]
+n_particles = 120
+volume_fraction = 0.09
+[flow]
+shear_rate = 1e6
+[time]
+end_tGphi = 0
+max_steps = 600
+[output]
+interval_tGphi = 0.002
+snapshot_interval_tGphi = 0.005
+)";
+
+std::vector<double> last_positions(const std::string& h5) {
+  hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0);
+  hid_t g = H5Gopen2(f, "/snapshots", H5P_DEFAULT);
+  H5G_info_t info;
+  H5Gget_info(g, &info);
+  char name[64];
+  H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, info.nlinks - 1, name, sizeof name, H5P_DEFAULT);
+  hid_t d = H5Dopen2(g, (std::string(name) + "/particles/position").c_str(), H5P_DEFAULT);
+  hid_t sp = H5Dget_space(d);
+  hsize_t dims[2];
+  H5Sget_simple_extent_dims(sp, dims, nullptr);
+  std::vector<double> x(dims[0] * dims[1]);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data());
+  H5Sclose(sp);
+  H5Dclose(d);
+  H5Gclose(g);
+  H5Fclose(f);
+  return x;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    fs::remove_all(kWork);
+    fs::create_directories(kWork);
+  }
+};
+
+}  // namespace
+
+TEST_F(Cli, RunWritesEveryFileOfTheRunFolder) {
+  const std::string scene = write_scene("small.toml", kSmallScene);
+  ASSERT_EQ(run("run " + scene + " -o " + kWork + "/a.run"), 0);
+  for (const char* f : {"scene.toml", "timeseries.csv", "summary.json", "snapshots.h5", "snapshots.xdmf", "checkpoint.h5",
+                        "log.txt"})
+    EXPECT_TRUE(fs::exists(kWork + "/a.run/" + f)) << f;
+  std::ifstream ts(kWork + "/a.run/timeseries.csv");
+  std::string header;
+  std::getline(ts, header);
+  EXPECT_EQ(header.rfind("step,t,tGphi,n_clusters,n_p,n_w,Rg_z,Rg_n,largest_cluster,eta_r,kinetic_energy,max_overlap,steps_per_s", 0), 0u);
+  int rows = 0;
+  for (std::string line; std::getline(ts, line);) ++rows;
+  EXPECT_GE(rows, 5);
+  // The resolved scene runs again as is.
+  EXPECT_EQ(run("check " + kWork + "/a.run/scene.toml"), 0);
+  // No temporary files are left behind.
+  for (const auto& e : fs::directory_iterator(kWork + "/a.run"))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST_F(Cli, ExitCodesAndMessages) {
+  std::string err;
+  EXPECT_EQ(run("run " + write_scene("bad.toml", "[particles]\nradius = -1\n") + " -o " + kWork + "/b.run", &err), 2);
+  EXPECT_NE(err.find("particles.radius"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(kWork + "/b.run")) << "nothing may be written for a bad scene";
+  EXPECT_EQ(run("check " + write_scene("typo.toml", "[flow]\nshear_rat = 1e5\n"), &err), 2);
+  EXPECT_NE(err.find("shear_rate"), std::string::npos) << "did-you-mean suggestion: " << err;
+  EXPECT_EQ(run("run " + kWork + "/missing.toml", &err), 2);
+  EXPECT_EQ(run("frobnicate", &err), 2);
+  EXPECT_EQ(run("--version", &err), 0);
+}
+
+TEST_F(Cli, ExistingRunFolderNeedsForce) {
+  const std::string scene = write_scene("small.toml", kSmallScene);
+  ASSERT_EQ(run("run " + scene + " -o " + kWork + "/c.run --set time.max_steps=100"), 0);
+  std::string err;
+  EXPECT_EQ(run("run " + scene + " -o " + kWork + "/c.run --set time.max_steps=100", &err), 2);
+  EXPECT_NE(err.find("--force"), std::string::npos) << err;
+  EXPECT_EQ(run("run " + scene + " -o " + kWork + "/c.run --set time.max_steps=100 --force"), 0);
+}
+
+TEST_F(Cli, ResumedRunEndsInTheStateOfAnUninterruptedOne) {
+  const std::string scene = write_scene("small.toml", kSmallScene);
+  ASSERT_EQ(run("run " + scene + " -o " + kWork + "/whole.run"), 0);
+  ASSERT_EQ(run("run " + scene + " -o " + kWork + "/split.run --set time.max_steps=300"), 0);
+  ASSERT_EQ(run("resume " + kWork + "/split.run --set time.max_steps=600"), 0);
+  const auto a = last_positions(kWork + "/whole.run/snapshots.h5");
+  const auto b = last_positions(kWork + "/split.run/snapshots.h5");
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i] - b[i]));
+  EXPECT_LT(worst, 1e-15) << "positions differ after resume by " << worst << " m";
+  // Every row of the uninterrupted run is in the resumed run's time series with
+  // the same values; the resumed one has one extra row where its first part ended.
+  auto read_rows = [](const std::string& p) {
+    std::ifstream in(p);
+    std::string l;
+    std::getline(in, l);
+    std::map<long long, std::vector<std::string>> rows;
+    while (std::getline(in, l)) {
+      std::vector<std::string> cells;
+      std::stringstream ss(l);
+      for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+      rows[std::stoll(cells[0])] = cells;
+    }
+    return rows;
+  };
+  const auto whole = read_rows(kWork + "/whole.run/timeseries.csv");
+  const auto split = read_rows(kWork + "/split.run/timeseries.csv");
+  for (const auto& [step, cells] : whole) {
+    ASSERT_TRUE(split.count(step)) << "row of step " << step << " missing after resume";
+    for (int c : {3, 4, 5, 6, 10})  // n_clusters, n_p, n_w, Rg_z, kinetic_energy
+      EXPECT_EQ(cells[c], split.at(step)[c]) << "step " << step << " column " << c;
+  }
+  EXPECT_LE(split.size(), whole.size() + 1);
+  EXPECT_TRUE(split.count(300)) << "the first part's last row";
+}
