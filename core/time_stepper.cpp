@@ -50,13 +50,30 @@ void TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_history, b
       });
   if (opt_.drag && !implicit) add_drag_forces(P_, ip_.viscosity, flow);
   links_.ensure(static_cast<int>(nl_.neighbors.extent(0)));
-  const PairForceStats ps = compute_pair_forces(P_, nl_, C_, ip_, dt_history, implicit, links_);
-  const WallForceStats ws = compute_wall_forces(P_, C_, ip_, dt_history, implicit, wall_lub_);
+  const PairForceStats ps = compute_pair_forces(P_, nl_, C_, ip_, dt_history, true, links_);
+  const WallForceStats ws = compute_wall_forces(P_, C_, ip_, dt_history, true, wall_lub_);
+  if (!implicit) {
+    // The same links, explicitly, with the rate bound that decides whether
+    // an explicit step can integrate them.
+    const Real visc = opt_.drag ? ip_.viscosity : Real(0);
+    const ExplicitLinkResult lr = add_link_forces_explicitly(
+        P_, ImplicitHydrodynamics::make_operator(P_, nl_, links_, wall_lub_, visc, opt_.dt));
+    if (opt_.explicit_rate_guard && lr.max_rate * opt_.dt > Real(2)) throw_rate_guard(lr.max_rate, lr.particle);
+  }
   st.max_overlap_ratio = ps.max_overlap_ratio > ws.max_penetration_ratio ? ps.max_overlap_ratio : ws.max_penetration_ratio;
   st.upper_wall_force_x = ws.upper_wall_force_x;
   st.wall_contacts = ws.wall_contacts;
   if (ps.overflow) throw InstabilityError("a particle has more than " + std::to_string(kMaxContacts) +
                                           " contacts: overlaps are far too large; reduce time.dt");
+}
+
+void TimeStepper::throw_rate_guard(Real rate, int particle) const {
+  std::ostringstream msg;
+  msg << "unstable run: the lubrication and drag damping rate at particle " << particle << " is " << rate
+      << " 1/s, so the explicit step dt = " << opt_.dt << " s has rate*dt = " << rate * opt_.dt
+      << " > 2 (the stability limit of an explicit damping update) at step " << step_
+      << ". Use time.integrator = \"implicit\" or reduce time.dt below " << 2 / rate << " s.";
+  throw InstabilityError(msg.str());
 }
 
 StepStats TimeStepper::step(const FlowAtParticles& flow) {

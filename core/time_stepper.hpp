@@ -37,6 +37,12 @@ struct StepperOptions {
   // has not found the new velocities (raise implicit_iterations or reduce dt).
   Real implicit_fail_residual = 1e-6;
   bool drag = true;           // Stokes drag and fluid torque (off only in tests)
+  // Guard, explicit only: stop when dt times the Gershgorin bound of the
+  // lubrication + drag rates (M^-1 C) passes 2, the stability limit of an
+  // explicit damping update. Without it a particle pressed on a wall settles
+  // into a bounded but wrong oscillation above the gap where dt*rate = 2,
+  // which no NaN/speed/overlap check sees. Off only to study that failure.
+  bool explicit_rate_guard = true;
 };
 
 struct StepStats {
@@ -78,7 +84,11 @@ class TimeStepper {
   const VecView& external_force() const { return external_force_; }
 
  private:
+  // Every force of the step into P.force / P.torque. Normal lubrication goes
+  // to the links (links_, wall_lub_); `implicit` leaves it and the drag to the
+  // implicit solve, otherwise both are added explicitly here.
   void compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, StepStats& st);
+  void throw_rate_guard(Real rate, int particle) const;
 
   Particles& P_;
   ContactStore& C_;

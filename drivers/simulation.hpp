@@ -46,7 +46,8 @@ class Simulation {
   const InteractionParams& interactions() const { return ip_; }
   double box() const { return L_; }
 
- private:
+  // Public only because CUDA extended lambdas (KOKKOS_LAMBDA) may not live
+  // in private or protected member functions; not an API.
   void setup_particles();
   void setup_fluid();
   void restore_checkpoint();
@@ -58,6 +59,8 @@ class Simulation {
   void update_flow_at_particles();
   double time() const { return static_cast<double>(stepper_->steps()) * scene_.time.dt; }
   double tGphi() const { return time() * scene_.flow.shear_rate * scene_.scene.volume_fraction; }
+
+ private:
 
   Scene scene_;
   RunOptions opt_;

@@ -31,8 +31,10 @@ struct ImplicitSolveResult {
   int links = 0;               // active pair-lubrication entries (twice the pairs)
 };
 
-// The translational resistance operator A, one row at a time, as a small
-// value type that kernels capture by copy.
+// The translational resistance operator A = M/dt + C, one row at a time, as
+// a small value type that kernels capture by copy. C holds the drag (c_d I)
+// and the lubrication links (pairs: c n n^T on the diagonal and -c n n^T
+// between the partners; walls: c_w y y^T).
 struct ResistanceOperator {
   RealView mass, radius;
   Kokkos::View<int*, MemSpace> offsets, neighbors;
@@ -41,19 +43,44 @@ struct ResistanceOperator {
   RealView c_lower, c_upper;  // wall links per particle
   Real viscosity = 0, dt = 0;
 
-  KOKKOS_INLINE_FUNCTION Vec3 row(int i, const VecView& in) const {
-    const Vec3 pi = load3(in, i);
-    Vec3 out = (mass(i) / dt + law::stokes_drag_coefficient(viscosity, radius(i))) * pi;
+  // The lubrication force of the links on particle i at velocities v:
+  // -sum_j c n n.(v_i - v_j) - (c_lower + c_upper) v_y y (the walls do not move in y).
+  KOKKOS_INLINE_FUNCTION Vec3 link_force(int i, const VecView& v) const {
+    const Vec3 vi = load3(v, i);
+    Vec3 f;
     for (int k = offsets(i); k < offsets(i + 1); ++k) {
       const Real ck = c(k);
       if (ck == Real(0)) continue;
       const Vec3 nk = load3(n, k);
-      out += (ck * coagflow::dot(nk, pi - load3(in, neighbors(k)))) * nk;
+      f -= (ck * coagflow::dot(nk, vi - load3(v, neighbors(k)))) * nk;
     }
-    out.y += (c_lower(i) + c_upper(i)) * pi.y;
-    return out;
+    f.y -= (c_lower(i) + c_upper(i)) * vi.y;
+    return f;
+  }
+
+  KOKKOS_INLINE_FUNCTION Vec3 row(int i, const VecView& in) const {
+    return (mass(i) / dt + law::stokes_drag_coefficient(viscosity, radius(i))) * load3(in, i) - link_force(i, in);
+  }
+
+  // Gershgorin bound of row i of M^-1 C: (c_d + c_w + 2 sum_j c_ij)/m_i >=
+  // every damping rate the row takes part in. Explicit integration of the
+  // damping is stable when dt * max_i bound_i < 2; the bound is exact for an
+  // isolated pair (c/m*) and a particle at a wall (c_w/m), and at most ~30%
+  // high for a compact cluster.
+  KOKKOS_INLINE_FUNCTION Real rate_bound(int i) const {
+    Real s = law::stokes_drag_coefficient(viscosity, radius(i)) + c_lower(i) + c_upper(i);
+    for (int k = offsets(i); k < offsets(i + 1); ++k) s += Real(2) * c(k);
+    return s / mass(i);
   }
 };
+
+// Explicit treatment of the same links (the explicit integrator): adds
+// link_force to P.force and returns the largest rate_bound and its particle.
+struct ExplicitLinkResult {
+  Real max_rate = 0;  // 1/s
+  int particle = -1;
+};
+ExplicitLinkResult add_link_forces_explicitly(const Particles& P, const ResistanceOperator& A);
 
 class ImplicitHydrodynamics {
  public:

@@ -2,7 +2,7 @@
 // Systems for the micro-benchmarks: a dilute random suspension at the
 // paper's phi = 0.09, or a contact-rich simple-cubic block (touching
 // spheres, coordination ~5-6) centred in a larger box. Placement at 1e6
-// particles takes seconds, so host configurations are cached by key.
+// particles takes seconds, so host positions are cached (24 MB at 1e6).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -54,7 +54,6 @@ inline const HostScene& host_scene(const Scene& s, Layout layout) {
   auto key = std::make_pair(n, int(layout));
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  if (cache.size() > 2) cache.clear();  // keep memory bounded at 1e6
   HostScene h;
   const double R = s.particles.radius;
   if (layout == Layout::Dilute) {

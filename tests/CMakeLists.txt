@@ -9,7 +9,7 @@ foreach(src ${COAGFLOW_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE coagflow_lib GTest::gtest)
   target_compile_definitions(${name} PRIVATE COAGFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              COAGFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endforeach()
 # End-to-end tests run the program itself.
 if(TARGET coagflow AND TARGET test_cli_run)

@@ -88,12 +88,8 @@ TEST(ContactDynamics, SnapInSettlesAtZeroLoadOverlapAndPullsOffAtFC) {
   const V rest(6, 0.0);
   upload(sys->P.v, rest);
   upload(sys->P.omega, rest);
-  double max_tension = 0, last_in_contact = 0, first_after = 0;
-  double overlap = delta_eq;
-  bool broke = false;
-  for (int k = 0; !broke; ++k) {
-    ASSERT_LT(k, 100000);
-    overlap -= 0.002 * js.deltaC;
+  // Normal force on a (positive = repulsive) at the given overlap, and whether still bonded.
+  auto pull_to = [&](double overlap) {
     const double u = 2 * kR - overlap;
     x[0] = c - 0.5 * u;
     x[3] = c + 0.5 * u;
@@ -101,20 +97,25 @@ TEST(ContactDynamics, SnapInSettlesAtZeroLoadOverlapAndPullsOffAtFC) {
     Kokkos::deep_copy(sys->P.force, 0.0);
     Kokkos::deep_copy(sys->P.torque, 0.0);
     compute_pair_forces(sys->P, sys->stepper->neighbors(), sys->C, sys->ip, 0, false, LubricationLinks{});
-    const double F = -sys->force()[0];  // normal force on a, positive = repulsive
-    if (sys->contacts_of(0) == 1) {
-      max_tension = std::max(max_tension, -F);
-      last_in_contact = F;
-      ASSERT_GE(overlap, -js.deltaC) << "still bonded beyond the break distance";
-    } else {
-      broke = true;
-      first_after = F;
-      EXPECT_LT(overlap, -js.deltaC + 0.003 * js.deltaC) << "broke too early";
-    }
+    return std::make_pair(-sys->force()[0], sys->contacts_of(0) == 1);
+  };
+  double max_tension = 0;
+  for (double overlap = delta_eq; overlap > -js.deltaC; overlap -= 0.002 * js.deltaC) {
+    const auto [F, bonded] = pull_to(overlap);
+    ASSERT_TRUE(bonded) << "broke early, at overlap " << overlap / js.deltaC << " deltaC";
+    max_tension = std::max(max_tension, -F);
   }
   EXPECT_NEAR(max_tension, js.FC, 0.01 * js.FC);
-  EXPECT_NEAR(last_in_contact, -5.0 / 9.0 * js.FC, 0.01 * js.FC);
-  EXPECT_NEAR(first_after, -8.0 / 9.0 * js.FC, 0.01 * js.FC);
+  // Just inside the break distance the force is -(5/9) F_C (F approaches it
+  // as sqrt(delta + deltaC): the pull-off point is a turning point of JKR).
+  const auto [F_last, bonded_last] = pull_to(-js.deltaC * (1 - 1e-8));
+  EXPECT_TRUE(bonded_last);
+  EXPECT_NEAR(F_last, -5.0 / 9.0 * js.FC, 0.01 * js.FC);
+  // Beyond it the bond is gone and the capped van der Waals force acts.
+  const auto [F_after, bonded_after] = pull_to(-js.deltaC * (1 + 1e-3));
+  EXPECT_FALSE(bonded_after);
+  EXPECT_EQ(sys->contacts_of(1), 0);
+  EXPECT_NEAR(F_after, -8.0 / 9.0 * js.FC, 0.01 * js.FC);
 }
 
 // Hertz (gamma = 0, A_H = 0), no damping, drag or lubrication: a head-on
@@ -179,11 +180,11 @@ TEST(ContactDynamics, DampedHertzCollisionHasRequestedRestitution) {
   for (Integrator integ : {Integrator::Explicit, Integrator::Implicit}) {
     const Collision c = head_on(true, integ, 2e-12);
     ASSERT_TRUE(c.separated);
-    EXPECT_NEAR(c.v_out / c.v_in, e, 0.02 * e) << (integ == Integrator::Explicit ? "explicit" : "implicit");
+      EXPECT_NEAR(c.v_out / c.v_in, e, 0.02 * e) << (integ == Integrator::Explicit ? "explicit" : "implicit");
   }
 }
 
-// DLVO: a pair 40 nm apart in a quiescent fluid is pushed together slowly
+// DLVO: a pair 30 nm apart in a quiescent fluid is pushed together slowly
 // by a constant external force F (drag on, so it approaches at ~F/(3 pi eta R);
 // lubrication off so that only the double layer can hold it apart). With
 // psi = 100 mV the double layer stops it at the gap where the DLVO force
@@ -195,16 +196,18 @@ struct Approach {
   int contacts;
 };
 
-Approach dlvo_approach(double psi) {
+Approach dlvo_approach(double psi, double dt, int steps) {
   Scene scene = quiet_scene();
   scene.particles.surface_potential = psi;
   scene.lubrication.enabled = false;
-  auto sys = testing::make_system(scene, pair_at_gap(40e-9), {}, {}, {}, kL);
+  StepperOptions opt;
+  opt.dt = dt;
+  auto sys = testing::make_system(scene, pair_at_gap(30e-9), {}, {}, {}, kL, opt);
   VecView push("push", 2);
   upload(push, {kPush, 0, 0, -kPush, 0, 0});
   sys->stepper->set_external_force(push);
   Approach a{1, 0, 0, 0};
-  for (int k = 0; k < 8000; ++k) {
+  for (int k = 0; k < steps; ++k) {
     sys->step();
     a.min_gap = std::min(a.min_gap, gap_of(*sys));
   }
@@ -215,11 +218,11 @@ Approach dlvo_approach(double psi) {
 }
 
 TEST(ContactDynamics, DoubleLayerBarrierPreventsCoagulation) {
-  const Approach neutral = dlvo_approach(0.0);
+  const Approach neutral = dlvo_approach(0.0, 1e-10, 4500);  // contact needs the small step
   EXPECT_EQ(neutral.contacts, 1) << "psi = 0 coagulates";
   EXPECT_LT(neutral.min_gap, 0.0);
 
-  const Approach charged = dlvo_approach(0.1);
+  const Approach charged = dlvo_approach(0.1, 4e-10, 3000);  // rests ~15 nm apart: a long step is fine
   EXPECT_EQ(charged.contacts, 0) << "psi = 100 mV is held apart";
   EXPECT_GT(charged.min_gap, 5e-9);
   EXPECT_LT(std::fabs(charged.final_speed), 1e-4) << "at rest";
@@ -255,43 +258,49 @@ ContactTables tables(const TestSystem& s) {
   return t;
 }
 
-// A small coagulating suspension in strong shear: particles a few nm apart
-// bond, collide and rotate. The trajectory and the contact tables are the
-// same to round-off whether the neighbour list is rebuilt every step or every
-// 50 steps: no contact state is lost or duplicated at rebuilds.
+// A small coagulating suspension in strong shear: doublets (some just
+// bonded, some a few nm apart) collide, bond, break (the shear force
+// 6 pi eta G R^2 is ~20 F_C at G = 4e6 s^-1) and rotate. The trajectory and
+// the contact tables are the same to round-off whether the neighbour list is
+// rebuilt every step or every 50 steps: no contact state is lost or
+// duplicated at rebuilds.
 TEST(ContactDynamics, TrajectoryIndependentOfRebuildSchedule) {
   Scene scene;
-  scene.flow.shear_rate = 1e6;
-  const int n = 48;
-  const double L = 16 * kR;
-  // Random positions with surface gaps of 1-3 nm for the pairs that are
-  // placed next to each other (so that they snap in within the run).
+  scene.flow.shear_rate = 4e6;
+  const int n = 24;
+  const double L = 10 * kR;
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> uni(0, 1);
   V x;
-  auto free_at = [&](double px, double py, double pz) {
-    if (py < kR + 0.1 * kR || py > L - kR - 0.1 * kR) return false;
+  auto free_at = [&](double px, double py, double pz, double min_gap) {
+    if (py < 1.1 * kR || py > L - 1.1 * kR) return false;
     for (size_t k = 0; k < x.size() / 3; ++k) {
       double dx = px - x[3 * k], dz = pz - x[3 * k + 2];
       dx -= L * std::round(dx / L);
       dz -= L * std::round(dz / L);
       const double dy = py - x[3 * k + 1];
-      if (std::sqrt(dx * dx + dy * dy + dz * dz) - 2 * kR < 1e-9) return false;
+      if (std::sqrt(dx * dx + dy * dy + dz * dz) - 2 * kR < min_gap) return false;
     }
     return true;
   };
+  const double deltaC = law::jkr_scales(scene.particles.surface_energy, 0.5 * kR,
+                                        law::effective_young(1.6e9, 0.2, 1.6e9, 0.2)).deltaC;
   while (static_cast<int>(x.size() / 3) < n) {
     const double px = L * uni(rng), py = L * uni(rng), pz = L * uni(rng);
-    if (!free_at(px, py, pz)) continue;
+    if (!free_at(px, py, pz, 5e-9)) continue;
     x.insert(x.end(), {px, py, pz});
-    // A partner just off contact, in a random direction.
+    // A partner in a random direction: bonded (overlap up to deltaC) or 0.5-2 nm off.
     const double th = std::acos(2 * uni(rng) - 1), ph = 2 * kPi * uni(rng);
-    const double u = 2 * kR + 1e-9 + 2e-9 * uni(rng);
+    const double gap = uni(rng) < 0.5 ? -deltaC * uni(rng) : 0.5e-9 + 1.5e-9 * uni(rng);
+    const double u = 2 * kR + gap;
     double qx = px + u * std::sin(th) * std::cos(ph), qy = py + u * std::sin(th) * std::sin(ph),
            qz = pz + u * std::cos(th);
     qx -= L * std::floor(qx / L);
     qz -= L * std::floor(qz / L);
-    if (static_cast<int>(x.size() / 3) < n && free_at(qx, qy, qz)) x.insert(x.end(), {qx, qy, qz});
+    x.resize(x.size() - 3);  // test the partner against the others only
+    const bool ok = static_cast<int>(x.size() / 3) + 2 <= n && free_at(qx, qy, qz, 5e-9);
+    x.insert(x.end(), {px, py, pz});
+    if (ok) x.insert(x.end(), {qx, qy, qz});
   }
   V v(3 * n, 0.0), om(3 * n, 0.0);
   for (int i = 0; i < n; ++i) {
@@ -299,26 +308,34 @@ TEST(ContactDynamics, TrajectoryIndependentOfRebuildSchedule) {
     om[3 * i + 2] = -0.5 * scene.flow.shear_rate;
   }
 
+  const int steps = 3000;
   auto run = [&](int rebuild_every) {
     StepperOptions opt;
     opt.rebuild_every = rebuild_every;
     auto sys = testing::make_system(scene, x, v, om, {}, L, opt);
-    int most_contacts = 0;
-    for (int k = 0; k < 2000; ++k) {
+    std::vector<int> bonds;  // bond count every 10 steps
+    for (int k = 0; k < steps; ++k) {
       sys->step();
-      if (k % 100 == 99) {
+      if (k % 10 == 9) {
         int c = 0;
         for (int i = 0; i < n; ++i) c += sys->contacts_of(i);
-        most_contacts = std::max(most_contacts, c / 2);
+        bonds.push_back(c / 2);
       }
     }
-    return std::make_pair(std::move(sys), most_contacts);
+    return std::make_pair(std::move(sys), bonds);
   };
   auto [every, bonds_every] = run(1);
   auto [sparse, bonds_sparse] = run(50);
-  EXPECT_GT(sparse->stepper->neighbors().builds, 0);
-  EXPECT_GT(every->stepper->neighbors().builds, 10 * sparse->stepper->neighbors().builds);
-  ASSERT_GE(bonds_every, 5) << "the scene must coagulate for the comparison to mean anything";
+  EXPECT_EQ(every->stepper->neighbors().builds, steps);
+  EXPECT_LE(sparse->stepper->neighbors().builds, steps / 50 + 1);
+  // For the comparison to mean anything, bonds must both break and form.
+  int breaks = 0, forms = 0;
+  for (size_t k = 1; k < bonds_every.size(); ++k) {
+    breaks += bonds_every[k] < bonds_every[k - 1];
+    forms += bonds_every[k] > bonds_every[k - 1];
+  }
+  ASSERT_GE(breaks, 1);
+  ASSERT_GE(forms, 1);
   EXPECT_EQ(bonds_every, bonds_sparse);
 
   const V xa = every->x(), xb = sparse->x();
@@ -328,7 +345,7 @@ TEST(ContactDynamics, TrajectoryIndependentOfRebuildSchedule) {
 
   const ContactTables ta = tables(*every), tb = tables(*sparse);
   EXPECT_EQ(ta.partner, tb.partner);
-  for (size_t k = 0; k < ta.slide.size(); ++k) ASSERT_NEAR(ta.slide[k], tb.slide[k], 1e-25) << k;
+  for (size_t k = 0; k < ta.slide.size(); ++k) ASSERT_NEAR(ta.slide[k], tb.slide[k], 1e-12 * deltaC) << k;
   for (size_t k = 0; k < ta.roll.size(); ++k) ASSERT_NEAR(ta.roll[k], tb.roll[k], 1e-12) << k;
   for (size_t k = 0; k < ta.twist.size(); ++k) ASSERT_NEAR(ta.twist[k], tb.twist[k], 1e-12) << k;
   // Each bond appears once in each partner's table, and both copies agree.

@@ -39,7 +39,7 @@ double max_error_vs(const FluidSolver& f, double U, double L, const std::functio
 TEST(FluidCouette, StartupFromRestMatchesSeriesSolution) {
   Scale s;
   const double U = s.G * s.L;
-  FluidSolver f(params_for(s, 24, U));
+  FluidSolver f(params_for(s, 16, U));
   f.set_rest();
   const double dt = 1.0 / (100 * s.G);  // the production fluid step
   const double tau = s.diffusion_time();
