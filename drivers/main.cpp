@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
+  // Kokkos warns at start-up when OMP_PROC_BIND is unset; unbound threads
+  // are the right default on shared machines, so say so and stay quiet.
+  setenv("OMP_PROC_BIND", "false", 0);
   if (show_version) {
     Kokkos::ScopeGuard kokkos(argc, argv);
     std::printf("%s", coagflow::version_text().c_str());

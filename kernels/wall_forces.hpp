@@ -95,10 +95,16 @@ inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore
           if (!wp.lower_adhesive) {
             if (H < wp.hydration_cutoff_gap) Fn += law::hydration_force(H, Ri, wp.hydration);
           } else {
-            const law::JkrScales js = law::jkr_scales(wp.surface_energy, Ri, wp.Estar);
+            // gamma_w = 0 makes the JKR scales zero (0/0 in the normalised
+            // form): use Hertz then, with van der Waals kept on at h_min
+            // during the contact, as for pairs (PHYSICS.md §6).
+            const bool jkr = wp.surface_energy > 0;
+            law::JkrScales js{0, 0, 0};
+            if (jkr) js = law::jkr_scales(wp.surface_energy, Ri, wp.Estar);
             const Real overlap = -H;
             bool contact = cs.wall_contact(i) != 0;
-            if (!contact && overlap >= 0) contact = true;
+            if (!jkr) contact = overlap > 0;
+            else if (!contact && overlap >= 0) contact = true;
             else if (contact && overlap < -js.deltaC) contact = false;
             if (contact != (cs.wall_contact(i) != 0)) {
               cs.wall_contact(i) = contact ? 1 : 0;
@@ -107,9 +113,10 @@ inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore
             }
             if (contact) {
               ncont += 1;
-              const Real ac = law::jkr_contact_radius(overlap, js);
-              const Real Fne = law::jkr_force(overlap, js);
+              const Real ac = jkr ? law::jkr_contact_radius(overlap, js) : law::hertz_contact_radius(overlap, Ri);
+              const Real Fne = jkr ? law::jkr_force(overlap, js) : law::hertz_force(overlap, Ri, wp.Estar);
               Fn += Fne;
+              if (!jkr && wp.hamaker > 0) Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
               const Real etaN = pp.damping ? law::normal_damping_coefficient(pp.restitution, mass(i), ac, wp.Estar) : Real(0);
               Fn += etaN * wn;
               const law::TangentialCoefficients tc = law::tangential_coefficients(

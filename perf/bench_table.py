@@ -10,11 +10,22 @@ from collections import OrderedDict
 UNIT = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
+def load(path):
+    # A run that was stopped leaves the JSON without its closing brackets.
+    text = open(path).read()
+    for tail in ("", "]}", "\n]}"):
+        try:
+            return json.loads(text.rstrip().rstrip(",") + tail)
+        except ValueError:
+            continue
+    return {"benchmarks": []}
+
+
 def main():
     rows = OrderedDict()
     sizes = set()
     for path in sys.argv[1:]:
-        for b in json.load(open(path)).get("benchmarks", []):
+        for b in load(path).get("benchmarks", []):
             if "error_message" in b or b.get("run_type") == "aggregate":
                 continue
             parts = b["name"].split("/")

@@ -96,7 +96,7 @@ with open(sys.argv[2], "w") as f:
     print("coagflow integrator %s; median million particle-steps per second" % integ)
     print("%-8s %-22s %10s %10s %8s" % ("scene", "measure", "LAMMPS", "coagflow", "ratio"))
     for scene in ("dilute", "cubic"):
-        for suffix, label in (("", "wall, %s cores each" % cores), ("_cpu", "per CPU-s, 1 core")):
+        for suffix, label in (("", "wall_%s_cores_each" % cores), ("_cpu", "per_cpu_second_1_core")):
             lam = [float(r["particle_steps_per_s"]) for r in rows if r["scene"] == scene and r["code"] == "lammps" + suffix]
             coa = [float(r["particle_steps_per_s"]) for r in rows if r["scene"] == scene and r["code"] == "coagflow" + suffix]
             ml, mc = statistics.median(lam), statistics.median(coa)

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Table, fitted exponent and PNG of perf/scaling.sh's scaling.csv.
-alpha: least-squares slope of log(wall time per step) against log(N) over
-1e4 <= N <= 1e6 (linear cost: alpha = 1).   plot_scaling.py CSV PNG"""
+"""Table, fitted exponent and PNG of perf/scaling.sh's scaling.csv, on the
+CPU time per particle-step (cpu_ns). alpha: least-squares slope of
+log(CPU time per step) against log(N) over 1e4 <= N <= 1e6 (linear cost:
+alpha = 1).   plot_scaling.py CSV PNG"""
 import csv
 import math
 import sys
@@ -24,8 +25,8 @@ def main():
     rows = list(csv.DictReader(open(sys.argv[1])))
     series = {}
     for r in rows:
-        series.setdefault((r["coupling"], int(r["threads"])), []).append((int(r["N"]), float(r["particle_step_ns"])))
-    print("%-8s %7s %9s %14s" % ("coupling", "threads", "N", "ns/part-step"))
+        series.setdefault((r["coupling"], int(r["threads"])), []).append((int(r["N"]), float(r["cpu_ns"])))
+    print("%-8s %7s %9s %14s" % ("coupling", "threads", "N", "CPU ns/p-step"))
     for (coupling, threads), pts in sorted(series.items()):
         for n, c in sorted(pts):
             print("%-8s %7d %9d %14.1f" % (coupling, threads, n, c))
@@ -41,7 +42,7 @@ def main():
                                                                             [p[0] for p in sel]))
         ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
     ax.set_xlabel("particles N")
-    ax.set_ylabel("wall time per particle-step (ns)")
+    ax.set_ylabel("CPU time per particle-step (ns)")
     ax.set_title("coagflow full model, phi = 0.09")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)

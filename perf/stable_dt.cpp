@@ -11,14 +11,17 @@
 // energy stays below 100 times that of the particles moving with the local
 // fluid. The explicit integrator runs with its rate guard off, so the
 // dynamics decide; the step its guard accepts (2 / the Gershgorin bound of
-// the damping rates) is printed beside it. Bisection in log dt to 5%.
+// the damping rates) is printed beside it. Bisection in log dt, 1e-14 to
+// 1e-6 s, to 10%.
 //
 // Cost: ns per particle-step on a random suspension (N = 4000, phi = 0.09,
 // paper defaults otherwise) and on the stress scene (13 particles: launch
 // overhead dominates).
 //
-// Usage: stable_dt [--steps N] [--radii 50e-9,125e-9,400e-9] [--eps-in 0.001,0.01,0.05]
-//                  [--bulk-particles 4000] [--bulk-steps 100]
+// Usage: stable_dt [--steps 1000] [--radii 50e-9,125e-9,400e-9] [--eps-in 0.001,0.01,0.05]
+//                  [--bulk-particles 4000] [--bulk-steps 100] [--no-sweep] [--no-cost]
+// The sweep runs 13-particle systems: on a shared machine one thread is
+// fastest (OMP_NUM_THREADS=1); time the cost part with the threads you use.
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
 #include <chrono>
@@ -132,10 +135,10 @@ struct Limit {
 };
 
 Limit largest_stable(const Scene& s, Integrator integ, int steps, bool rate_guard) {
-  double lo = 1e-14, hi = 1e-7;
+  double lo = 1e-14, hi = 1e-6;
   if (stable(s, integ, hi, steps, rate_guard)) return {hi, +1};
   if (!stable(s, integ, lo, steps, rate_guard)) return {lo, -1};
-  while (hi / lo > 1.05) {
+  while (hi / lo > 1.1) {
     const double mid = std::sqrt(lo * hi);
     (stable(s, integ, mid, steps, rate_guard) ? lo : hi) = mid;
   }
@@ -196,13 +199,16 @@ std::vector<double> parse_list(const std::string& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"stable_dt: largest stable particle step and cost per step of the explicit and implicit integrators"};
-  int steps = 2000, bulk_n = 4000, bulk_steps = 100;
+  int steps = 1000, bulk_n = 4000, bulk_steps = 100;
+  bool no_sweep = false, no_cost = false;
   std::string radii = "50e-9,125e-9,400e-9", eps_list = "0.001,0.01,0.05";
   app.add_option("--steps", steps, "steps per stability trial");
   app.add_option("--radii", radii, "comma-separated radii Rp, m");
   app.add_option("--eps-in", eps_list, "comma-separated lubrication clamps eps_in");
   app.add_option("--bulk-particles", bulk_n, "particles of the cost scene (0 = skip)");
   app.add_option("--bulk-steps", bulk_steps, "timed steps of the cost scene");
+  app.add_flag("--no-sweep", no_sweep, "skip the stable-step sweep");
+  app.add_flag("--no-cost", no_cost, "skip the cost per step");
   CLI11_PARSE(app, argc, argv);
   Kokkos::ScopeGuard kokkos(argc, argv);
 
@@ -214,6 +220,7 @@ int main(int argc, char** argv) {
   const auto t_all = std::chrono::steady_clock::now();
   for (double R : parse_list(radii)) {
     for (double eps : parse_list(eps_list)) {
+      if (no_sweep) break;
       const Scene s = stress_scene(R, eps);
       const Limit ex = largest_stable(s, Integrator::Explicit, steps, false);
       const Limit eg = largest_stable(s, Integrator::Explicit, steps, true);
@@ -231,6 +238,7 @@ int main(int argc, char** argv) {
   std::printf("\n%-8s %-9s | %-14s %-8s | %-14s %-8s\n", "Rp_nm", "scene", "explicit_ns", "", "implicit_ns",
               "cg_iter");
   for (double R : parse_list(radii)) {
+    if (no_cost) break;
     if (bulk_n > 0) {
       auto ex = build_bulk(R, bulk_n, Integrator::Explicit);
       const Cost ce = cost_per_step(*ex, bulk_steps);
@@ -241,9 +249,9 @@ int main(int argc, char** argv) {
     }
     const Scene s = stress_scene(R, 0.01);
     auto ex = build_stress(s, Integrator::Explicit, 1e-12, false);
-    const Cost ce = cost_per_step(*ex, 2000);
+    const Cost ce = cost_per_step(*ex, 500);
     auto im = build_stress(s, Integrator::Implicit, 1e-10, false);
-    const Cost ci = cost_per_step(*im, 2000);
+    const Cost ci = cost_per_step(*im, 500);
     std::printf("%-8.0f %-9s | %-14.1f %-8s | %-14.1f %-8.2f\n", R * 1e9, "cluster13", ce.ns_per_particle_step, "",
                 ci.ns_per_particle_step, ci.mean_cg_iterations);
   }

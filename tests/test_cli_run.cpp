@@ -94,7 +94,7 @@ TEST_F(Cli, RunWritesEveryFileOfTheRunFolder) {
   EXPECT_EQ(header.rfind("step,t,tGphi,n_clusters,n_p,n_w,Rg_z,Rg_n,largest_cluster,eta_r,kinetic_energy,max_overlap,steps_per_s", 0), 0u);
   int rows = 0;
   for (std::string line; std::getline(ts, line);) ++rows;
-  EXPECT_GE(rows, 5);
+  EXPECT_EQ(rows, 4);  // steps 0, 222, 444 (every 0.002 tGphi) and the final 600
   // The resolved scene runs again as is.
   EXPECT_EQ(run("check " + kWork + "/a.run/scene.toml"), 0);
   // No temporary files are left behind.

@@ -63,20 +63,18 @@ void upload(const VecView& view, const V& host) {
 // largest tensile force it sustains is F_C; it breaks at -deltaC, where the
 // force is -(5/9) F_C, and then feels the capped van der Waals force
 // -(8/9) F_C (the documented step at breaking, PHYSICS.md §6).
-// Drag and lubrication are on (the production hydrodynamics, implicit): they
-// bring the pair to rest; the static state does not depend on them.
+// Drag (implicit) and the contact damping bring the pair to rest; the static
+// state depends on neither. Lubrication is off: it only slows the approach
+// (~10x at the 1 nm start, where its clamp at eps_in R acts) and the
+// settling, and it is tested with the implicit solver elsewhere.
 TEST(ContactDynamics, SnapInSettlesAtZeroLoadOverlapAndPullsOffAtFC) {
   Scene scene = quiet_scene();
+  scene.lubrication.enabled = false;
   auto sys = testing::make_system(scene, pair_at_gap(1e-9), {}, {}, {}, kL);
   const law::JkrScales js = pair_scales(*sys);
   const double delta_eq = 2.0 / 3.0 * law::kCbrt6 * js.deltaC;
 
-  double min_gap = 1e-9;
-  const int steps = 20000;
-  for (int k = 0; k < steps; ++k) {
-    sys->step();
-    min_gap = std::min(min_gap, gap_of(*sys));
-  }
+  for (int k = 0; k < 3000; ++k) sys->step();
   ASSERT_EQ(sys->contacts_of(0), 1) << "the pair must have snapped into contact";
   ASSERT_EQ(sys->contacts_of(1), 1);
   EXPECT_NEAR(-gap_of(*sys), delta_eq, 0.005 * delta_eq);
@@ -180,7 +178,7 @@ TEST(ContactDynamics, DampedHertzCollisionHasRequestedRestitution) {
   for (Integrator integ : {Integrator::Explicit, Integrator::Implicit}) {
     const Collision c = head_on(true, integ, 2e-12);
     ASSERT_TRUE(c.separated);
-      EXPECT_NEAR(c.v_out / c.v_in, e, 0.02 * e) << (integ == Integrator::Explicit ? "explicit" : "implicit");
+    EXPECT_NEAR(c.v_out / c.v_in, e, 0.02 * e) << (integ == Integrator::Explicit ? "explicit" : "implicit");
   }
 }
 

@@ -500,6 +500,7 @@ TEST(ImplicitResistance, ConjugateGradientsSolveTheCoupledSystem) {
   ImplicitHydrodynamics ih(n);
   const ImplicitSolveResult r =
       ih.solve(s.P, s.stepper->neighbors(), f.links, f.wl, kEta, still, dt, kDouble ? 1e-12 : 1e-6, 200);
+  std::printf("  CG: %d iterations to relative residual %.1e\n", r.iterations, double(r.relative_residual));
   EXPECT_TRUE(r.converged);
   EXPECT_GT(r.iterations, 0);
   EXPECT_LT(r.iterations, 60) << "block-Jacobi CG on 13 clamped links should converge fast";

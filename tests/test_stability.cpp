@@ -271,13 +271,15 @@ std::unique_ptr<TestSystem> pressed_on_wall(Integrator integ, double dt, double 
 }
 
 // The compact 13-particle aggregate at the paper's radius and gamma = 0.1 mJ/m^2, bonded at zero load.
-std::unique_ptr<TestSystem> clamped_cluster(Integrator integ, double dt) {
+std::unique_ptr<TestSystem> clamped_cluster(Integrator integ, double dt, bool rate_guard = true) {
   Scene sc;
   const double R = sc.particles.radius, L = 16 * R;
   const double d = 2 * R - zero_load_overlap(sc, R / 2, sc.particles.surface_energy, sc.particles.young_modulus,
                                               sc.particles.poisson_ratio);
   const std::vector<double> x = fcc13(L / 2, L / 2, L / 2, d);
-  auto sys = make_system(sc, x, flow_velocities(x, sc.flow.shear_rate), {}, {}, L, options(integ, dt));
+  StepperOptions o = options(integ, dt);
+  o.explicit_rate_guard = rate_guard;
+  auto sys = make_system(sc, x, flow_velocities(x, sc.flow.shear_rate), {}, {}, L, o);
   EXPECT_EQ(seed_contacts(sys->P, sys->stepper->neighbors(), sys->C, sys->ip), 36);
   return sys;
 }
@@ -334,8 +336,13 @@ TEST(ExplicitStability, ParticlePressedOnTheWallFailsAtThePaperStep) {
 }
 
 TEST(ExplicitStability, ClusterAtTheClampFailsAtThePaperStep) {
+  // Stopped by the rate guard at once, and, without it, by the blow-up the
+  // guard foresees (speed limit or overlap within a few hundred steps).
   auto bad = clamped_cluster(Integrator::Explicit, 1e-10);
   EXPECT_THROW(bad->run(2000), InstabilityError);
+  EXPECT_LT(bad->stepper->steps(), 2);
+  auto blowup = clamped_cluster(Integrator::Explicit, 1e-10, false);
+  EXPECT_THROW(blowup->run(2000), InstabilityError);
 
   // dt = 1e-11 (~0.94 of the PHYSICS.md §8 estimate 0.72 (z+1) per 1e-10 s
   // for the centre's z = 12) holds; the implicit integrator holds at 1e-10 s.

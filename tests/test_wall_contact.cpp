@@ -15,6 +15,7 @@
 
 #include "kernels/hydration.hpp"
 #include "kernels/jkr.hpp"
+#include "kernels/vdw.hpp"
 #include "tests/test_support.hpp"
 
 namespace coagflow {
@@ -44,6 +45,15 @@ Scene wall_scene(const char* lower) {
   return s;
 }
 
+// The stick/slide tests use a strong wall, gamma_w = 1 mJ m^-2 (the paper
+// varies gamma_w over more than a decade): its rolling spring relaxes ten
+// times faster than at 0.1 mJ m^-2, which keeps the runs short.
+Scene strong_wall_scene() {
+  Scene s = wall_scene("adhesive");
+  s.walls.surface_energy = 1e-3;
+  return s;
+}
+
 // One particle touching the lower wall, in the middle of the box.
 std::unique_ptr<TestSystem> particle_on_wall(const Scene& scene, double gap, double dt) {
   StepperOptions opt;
@@ -66,9 +76,10 @@ void pull(TestSystem& s, VecView ext, double fx, double fy, int steps, int ramp)
 }
 
 // The step of these tests: the wall contact's stiffest explicit term (the
-// tangential spring on the reduced mass of a rolling sphere) allows ~1e-9 s;
-// the long step lets the slow rolling spring relax within the run.
-constexpr double kDt = 4e-10;
+// tangential spring on the reduced mass of a rolling sphere) allows ~1e-9 s
+// at gamma_w = 0.1 mJ m^-2 and ~4e-10 s at 1 mJ m^-2; a long step lets the
+// slow rolling spring and the hydration layer relax within the run.
+constexpr double kDt = 4e-10, kDtStrong = 2e-10;
 
 TEST(WallContact, AdhesiveWallSettlesAtZeroLoadOverlap) {
   auto sys = particle_on_wall(wall_scene("adhesive"), 0, kDt);
@@ -88,13 +99,13 @@ struct PullResult {
 
 // Normal load fn_press (N, pressing onto the wall) and tangential pull ft.
 PullResult pull_on_adhesive_wall(double fn_press, double ft, int steps) {
-  auto sys = particle_on_wall(wall_scene("adhesive"), 0, kDt);
-  sys->run(2000);  // settle normally
+  auto sys = particle_on_wall(strong_wall_scene(), 0, kDtStrong);
+  sys->run(1000);  // settle normally
   VecView ext("pull", 1);
   sys->stepper->set_external_force(ext);
-  pull(*sys, ext, 0, -fn_press, 2000, 1000);  // apply the normal load first
+  pull(*sys, ext, 0, -fn_press, 1000, 300);  // apply the normal load first
   const double x0 = sys->x()[0];
-  pull(*sys, ext, ft, -fn_press, steps, 1000);
+  pull(*sys, ext, ft, -fn_press, steps, 300);
   return {sys->x()[0] - x0, sys->v()[0], wall_contact(*sys)};
 }
 
@@ -104,7 +115,7 @@ struct WallLimits {
   double Fcrit, kT, kR;
 };
 WallLimits limits(double fn_press) {
-  auto sys = particle_on_wall(wall_scene("adhesive"), 0, kDt);
+  auto sys = particle_on_wall(strong_wall_scene(), 0, kDtStrong);
   const law::JkrScales js = wall_scales(*sys);
   const double mu = sys->scene.particles.friction;
   // The overlap at which the JKR force equals the load (bisection, F increasing in overlap).
@@ -119,12 +130,12 @@ WallLimits limits(double fn_press) {
 }
 
 TEST(WallContact, AdhesiveWallSticksBelowSlidingLimitAndSlidesAbove) {
-  const double FC = law::jkr_scales(1e-4, kR, law::effective_young(1.6e9, 0.2, 1.6e9, 0.2)).FC;
+  const double FC = law::jkr_scales(1e-3, kR, law::effective_young(1.6e9, 0.2, 1.6e9, 0.2)).FC;
   const double drag = 6 * kPi * 1e-3 * kR;
   for (double fn_press : {0.0, FC}) {
     const WallLimits lim = limits(fn_press);
-    // The rolling spring relaxes on (8 pi eta R^3 + eta_R)/k_R ~ 1.6 us: run ~6 of those.
-    const int steps = 25000;
+    // The rolling spring relaxes on (8 pi eta R^3 + eta_R)/k_R ~ 0.2 us: run ~6 of those.
+    const int steps = 8000;
 
     // Below the limit: the contact point holds; the sphere turns on its
     // rolling spring and comes to rest at the static displacement
@@ -142,8 +153,24 @@ TEST(WallContact, AdhesiveWallSticksBelowSlidingLimitAndSlidesAbove) {
     EXPECT_EQ(slid.contact, 1) << "slides while staying attached";
     const double v_slide = (f_slide - lim.Fcrit) / drag;
     EXPECT_NEAR(slid.speed, v_slide, 0.02 * v_slide) << "load " << fn_press / FC << " F_C";
-    EXPECT_GT(slid.dx, 5 * dx_static);
+    EXPECT_GT(slid.dx, dx_static + 0.5 * v_slide * steps * kDtStrong) << "and keeps going";
   }
+}
+
+// An adhesive wall without surface energy (gamma_w = 0) is a Hertz contact
+// with van der Waals kept on at h_min (DMT-like, as for pairs): the particle
+// is drawn in and rests where the Hertz force balances the capped attraction.
+TEST(WallContact, AdhesiveWallWithoutSurfaceEnergyIsHertz) {
+  Scene scene = wall_scene("adhesive");
+  scene.walls.surface_energy = 0;
+  auto sys = particle_on_wall(scene, 0.2e-9, 1e-10);
+  sys->run(3000);
+  const double y = sys->x()[1];
+  ASSERT_TRUE(std::isfinite(y));
+  EXPECT_EQ(wall_contact(*sys), 1);
+  const double attraction = -law::vdw_pw_force(scene.particles.min_gap_no_adhesion, kR, scene.walls.hamaker);
+  const double delta = std::pow(3 * attraction / (4 * sys->ip.wall.Estar * std::sqrt(kR)), 2.0 / 3.0);
+  EXPECT_NEAR(kR - y, delta, 0.005 * delta);
 }
 
 // Repulsive wall: pressed on with F_n, the particle rests where the
@@ -154,10 +181,11 @@ TEST(WallContact, RepulsiveWallNeverSticks) {
   const double FC = law::jkr_scales(1e-4, kR, law::effective_young(1.6e9, 0.2, 1.6e9, 0.2)).FC;
   const double drag = 6 * kPi * scene.flow.viscosity * kR;
   const double fn = FC, ft = 0.1 * FC;  // a tenth of the adhesive wall's zero-load sliding limit
-  auto sys = particle_on_wall(scene, 2e-9, kDt);
+  auto sys = particle_on_wall(scene, 1.6e-9, kDt);
   VecView ext("pull", 1);
   sys->stepper->set_external_force(ext);
-  pull(*sys, ext, 0, -fn, 4000, 1000);
+  // Relaxes on c_lub/k_hydration ~ 1 us (normal lubrication against the hydration stiffness).
+  pull(*sys, ext, 0, -fn, 8000, 1000);
   // Hydration equilibrium: pi R F0 delta0 exp(-H/delta0) = F_n.
   const law::HydrationParams hp{scene.walls.hydration_F0, scene.walls.hydration_delta0};
   const double H_eq = -hp.delta0 * std::log(fn / (kPi * kR * hp.F0 * hp.delta0));
