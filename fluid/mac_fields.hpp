@@ -45,8 +45,13 @@ struct VoidFraction {
   KOKKOS_FORCEINLINE_FUNCTION Real zface(int i, int j, int k) const {
     return Real(0.5) * (cell(i, j, k - 1) + cell(i, j, k));
   }
-  // z-edge (i dx, j dx, (k+½)dx): cells i-1,i times j-1,j.
+  // z-edge (i dx, j dx, (k+½)dx): cells i-1,i times j-1,j. [choice] On a wall
+  // (j = 0 or n) the fluid covers the whole plate: spheres touch it only at
+  // points, so the wall shear flux has phi_v = 1 rather than the smoothed
+  // particle fraction of the wall cells (which would make a suspension's
+  // viscometer read below the particle-free value).
   KOKKOS_FORCEINLINE_FUNCTION Real zedge(int i, int j, int k) const {
+    if (j == 0 || j == g.n) return Real(1);
     return Real(0.25) * (cell(i - 1, j - 1, k) + cell(i, j - 1, k) + cell(i - 1, j, k) + cell(i, j, k));
   }
   // y-edge (i dx, (j+½)dx, k dx): cells i-1,i times k-1,k.
@@ -55,6 +60,7 @@ struct VoidFraction {
   }
   // x-edge ((i+½)dx, j dx, k dx): cells j-1,j times k-1,k.
   KOKKOS_FORCEINLINE_FUNCTION Real xedge(int i, int j, int k) const {
+    if (j == 0 || j == g.n) return Real(1);  // the wall: see zedge
     return Real(0.25) * (cell(i, j - 1, k - 1) + cell(i, j, k - 1) + cell(i, j - 1, k) + cell(i, j, k));
   }
 };
