@@ -42,6 +42,12 @@ file(GLOB COAGFLOW_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/fluid/*.cpp ${CMAKE_SOURCE_DIR}/drivers/*.cpp)
 list(FILTER COAGFLOW_LIB_SOURCES EXCLUDE REGEX ".*/drivers/main\\.cpp$")
 add_library(coagflow_lib STATIC ${COAGFLOW_LIB_SOURCES})
+# toml++ clashes with CUDA's __noinline__ macro: its users hold no kernels,
+# so nvcc_wrapper compiles them as plain host code.
+if("CUDA" IN_LIST Kokkos_DEVICES)
+  set_source_files_properties(core/scene_io.cpp drivers/scene_json.cpp drivers/sweep_file.cpp
+                              PROPERTIES COMPILE_OPTIONS "--host-only")
+endif()
 target_include_directories(coagflow_lib PUBLIC ${CMAKE_SOURCE_DIR} ${TOMLPLUSPLUS_INCLUDE} ${CLI11_INCLUDE}
                                                ${HDF5_INCLUDE_DIRS})
 target_link_libraries(coagflow_lib PUBLIC Kokkos::kokkos Eigen3::Eigen ${HDF5_C_LIBRARIES} fmt::fmt

@@ -83,11 +83,13 @@ class TimeStepper {
   void set_external_force(VecView f);
   const VecView& external_force() const { return external_force_; }
 
- private:
+  // Public because CUDA extended lambdas may not live in private members.
   // Every force of the step into P.force / P.torque. Normal lubrication goes
   // to the links (links_, wall_lub_); `implicit` leaves it and the drag to the
   // implicit solve, otherwise both are added explicitly here.
   void compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, StepStats& st);
+
+ private:
   void throw_rate_guard(Real rate, int particle) const;
 
   Particles& P_;

@@ -4,7 +4,7 @@
 # `scripts/setup.sh --cuda` builds (nvidia-cuda-toolkit 11.8, g++-11, sm_80;
 # sm_80 code carries PTX, which a newer driver JIT-compiles for sm_90).
 #   scripts/build_cuda.sh [extra cmake configure args]
-#   env: BENCH=1 (also perf/coagflow_bench)  JOBS=2  BUNDLE=1 (copy the
+#   env: TARGETS="coagflow" (only these targets)  BENCH=1 (also perf/coagflow_bench)  JOBS=2  BUNDLE=1 (copy the
 #        shared libraries the binaries need into build/cuda/runtime-libs, for
 #        a GPU machine without network; perf/gpu.sh uses them)
 # Keeps /usr/bin (CUDA 11.8's nvcc) ahead of /usr/local/cuda/bin (CUDA 13
@@ -18,7 +18,14 @@ cd "$root"
 perf=OFF
 [ "${BENCH:-0}" = 1 ] && perf=ON
 cmake --preset cuda -DCOAGFLOW_BUILD_PERF=$perf "$@"
-cmake --build --preset cuda -j "${JOBS:-2}"
+# TARGETS: what to compile (default everything; CI compiles the library and
+# the program, which hold every kernel, to stay inside its time budget).
+if [ -n "${TARGETS:-}" ]; then
+  # shellcheck disable=SC2086
+  cmake --build --preset cuda -j "${JOBS:-2}" --target $TARGETS
+else
+  cmake --build --preset cuda -j "${JOBS:-2}"
+fi
 echo "build_cuda: built into $root/build/cuda"
 if [ "${BUNDLE:-0}" = 1 ]; then
   libs=$root/build/cuda/runtime-libs
