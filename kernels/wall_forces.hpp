@@ -51,10 +51,10 @@ inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore
   auto wl_up = wl.upper;
 
   Real max_pen = 0, upper_fx = 0;
-  int contacts = 0;
+  Real contacts = 0;  // counted in Real: every reducer of the combined reduction has one value type
   Kokkos::parallel_reduce(
       "coagflow::wall_forces", Kokkos::RangePolicy<ExecSpace>(0, P.n),
-      KOKKOS_LAMBDA(int i, Real& pen, Real& fx_up, int& ncont) {
+      KOKKOS_LAMBDA(int i, Real& pen, Real& fx_up, Real& ncont) {
         const Real Ri = R(i);
         const Vec3 vi = load3(v, i), wi = load3(om, i);
         Vec3 Fi, Ti;
@@ -158,11 +158,11 @@ inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore
         F(i, 0) += Fi.x; F(i, 1) += Fi.y; F(i, 2) += Fi.z;
         T(i, 0) += Ti.x; T(i, 1) += Ti.y; T(i, 2) += Ti.z;
       },
-      Kokkos::Max<Real>(max_pen), Kokkos::Sum<Real>(upper_fx), Kokkos::Sum<int>(contacts));
+      Kokkos::Max<Real>(max_pen), Kokkos::Sum<Real>(upper_fx), Kokkos::Sum<Real>(contacts));
   WallForceStats st;
   st.max_penetration_ratio = max_pen > 0 ? max_pen : 0;
   st.upper_wall_force_x = upper_fx;
-  st.wall_contacts = contacts;
+  st.wall_contacts = static_cast<int>(contacts + Real(0.5));
   return st;
 }
 
