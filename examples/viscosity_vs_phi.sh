@@ -12,7 +12,7 @@
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-COAGFLOW="${COAGFLOW:-$here/../build/lead/coagflow}"
+COAGFLOW="${COAGFLOW:-$here/../build/openmp/coagflow}"
 OUT="${1:-viscosity_runs}"
 PHIS="${PHIS:-0.02 0.05 0.1 0.2 0.3}"
 L=3.0e-6           # box edge, m

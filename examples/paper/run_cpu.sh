@@ -9,7 +9,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
-bin="${COAGFLOW:-$repo/build/lead/coagflow}"
+bin="${COAGFLOW:-$repo/build/openmp/coagflow}"
 [ -x "$bin" ] || bin="$(command -v coagflow)"
 out="$(mkdir -p "${1:-paper_cpu.run}" && cd "${1:-paper_cpu.run}" && pwd)"
 cpu="$here/cpu"
