@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""Error table and Pareto plot of the speed-accuracy study (perf/speed_accuracy.sh).
+
+Usage: speed_accuracy.py OUTDIR   (reads OUTDIR/runs.tsv and OUTDIR/<run>/)
+Writes OUTDIR/table.md and OUTDIR/pareto.png.
+
+Errors are against the run `ref` over the tGphi range both runs cover:
+  Rg(t)    RMS over the rows of the relative error of <R_g>_z (reference rows,
+           variant linearly interpolated in tGphi);
+  n_p(t)   RMS over the rows of (n_p - n_p,ref) / N;
+  Rg, n_p  steady: relative error of the mean over the last 30 % of that range;
+  t_c      relative error of tGphi at which n_p first reaches N/100.
+`ref_seed2` (same settings, another seed) gives the chaotic seed-to-seed spread
+that any variant is judged against: the trajectories diverge, so errors below
+that spread are not distinguishable from noise.
+"""
+import csv, json, math, sys, os
+
+out = sys.argv[1]
+
+
+def load(name):
+    rows = list(csv.DictReader(open(os.path.join(out, name, "timeseries.csv"))))
+    s = json.load(open(os.path.join(out, name, "summary.json")))
+    t = [float(r["tGphi"]) for r in rows]
+    rg = [float(r["Rg_z"]) for r in rows]
+    npp = [float(r["n_p"]) for r in rows]
+    return dict(t=t, rg=rg, np=npp, s=s, N=s["n_particles"], status=s.get("status", "?"),
+                t_end_us=float(rows[-1]["t"]) * 1e6)
+
+
+def interp(t, ts, ys):
+    if t <= ts[0]:
+        return ys[0]
+    for i in range(1, len(ts)):
+        if ts[i] >= t:
+            w = (t - ts[i - 1]) / (ts[i] - ts[i - 1])
+            return ys[i - 1] + w * (ys[i] - ys[i - 1])
+    return ys[-1]
+
+
+def t_crit(d, n_crit, t_max):
+    for t, n in zip(d["t"], d["np"]):
+        if t > t_max + 1e-9:
+            break
+        if n >= n_crit:
+            return t
+    return None
+
+
+def errors(v, r):
+    t_max = min(v["t"][-1], r["t"][-1])
+    rows = [i for i, t in enumerate(r["t"]) if t <= t_max + 1e-9]
+    e_rg = [(interp(r["t"][i], v["t"], v["rg"]) - r["rg"][i]) / r["rg"][i] for i in rows]
+    e_np = [(interp(r["t"][i], v["t"], v["np"]) - r["np"][i]) / r["N"] for i in rows]
+    t0 = 0.7 * t_max
+
+    def steady(d, key):
+        xs = [x for t, x in zip(d["t"], d[key]) if t0 - 1e-9 <= t <= t_max + 1e-9]
+        return sum(xs) / len(xs)
+
+    srg_v, srg_r = steady(v, "rg"), steady(r, "rg")
+    snp_v, snp_r = steady(v, "np"), steady(r, "np")
+    n_crit = r["N"] / 100.0
+    tc_v, tc_r = t_crit(v, n_crit, t_max), t_crit(r, n_crit, t_max)
+    e_tc = None if (tc_v is None or tc_r is None) else abs(tc_v - tc_r) / tc_r
+    return dict(
+        t_max=t_max,
+        rg_t=math.sqrt(sum(e * e for e in e_rg) / len(e_rg)),
+        np_t=math.sqrt(sum(e * e for e in e_np) / len(e_np)),
+        rg_s=abs(srg_v - srg_r) / srg_r,
+        np_s=abs(snp_v - snp_r) / snp_r if snp_r > 0 else float("nan"),
+        tc=e_tc, tc_v=tc_v, tc_r=tc_r)
+
+
+runs = [l.rstrip("\n").split("\t") for l in open(os.path.join(out, "runs.tsv")) if l.strip()]
+data = {name: load(name) for name, *_ in runs}
+ref = data["ref"]
+base_cost = None
+table = []
+for name, knob, cpu, _sets in runs:
+    d = data[name]
+    cost = float(cpu) / d["t_end_us"]
+    if name == "base":
+        base_cost = cost
+    e = errors(d, ref) if name != "ref" else None
+    table.append((name, knob, cost, e, d))
+spread = errors(data["ref_seed2"], ref)
+
+
+def pct(x):
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.1f}%"
+
+
+lines = ["| run | knob changed | CPU s / sim µs | vs base | ⟨R_g⟩(t) RMS rel | n_p(t) RMS / N | steady ⟨R_g⟩ | steady n_p | t_c(N/100) | range tGφ | status |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
+for name, knob, cost, e, d in table:
+    st = "ok" if d["status"] == "finished" else d["status"][:40]
+    if e is None:
+        lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | – | – | – | – | – | 0–{d['t'][-1]:.2f} | {st} |")
+        continue
+    lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | {pct(e['rg_t'])} | {pct(e['np_t'])} | "
+                 f"{pct(e['rg_s'])} | {pct(e['np_s'])} | {pct(e['tc'])} | 0–{e['t_max']:.2f} | {st} |")
+r = ref
+lines.append("")
+lines.append(f"Reference (`ref`): steady ⟨R_g⟩ = {sum(r['rg'][-int(0.3*len(r['rg'])):]) / int(0.3*len(r['rg'])):.4g} m, "
+             f"t_c(N/100) at tGφ = {t_crit(r, r['N'] / 100, r['t'][-1])}, final n_p = {r['np'][-1]:.0f} of {r['N']}. "
+             f"Seed spread (`ref_seed2` vs `ref`): ⟨R_g⟩(t) {pct(spread['rg_t'])}, n_p(t) {pct(spread['np_t'])}, "
+             f"steady ⟨R_g⟩ {pct(spread['rg_s'])}, steady n_p {pct(spread['np_s'])}, t_c {pct(spread['tc'])}.")
+open(os.path.join(out, "table.md"), "w").write("\n".join(lines) + "\n")
+print("\n".join(lines))
+
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    for name, knob, cost, e, d in table:
+        if e is None:
+            ax.axvline(cost, color="grey", ls=":", lw=1)
+            ax.annotate("ref (dt 5e-11)", (cost, 0.3), rotation=90, fontsize=7, color="grey")
+            continue
+        err = max(x for x in (e["rg_s"], e["np_s"], e["tc"] if e["tc"] is not None else 0.0) if not math.isnan(x))
+        ax.scatter(cost, max(err, 1e-4), color="C3" if name == "ref_seed2" else ("C2" if name.startswith("preset") else "C0"))
+        ax.annotate(name, (cost, max(err, 1e-4)), fontsize=7, xytext=(3, 3), textcoords="offset points")
+    s_err = max(x for x in (spread["rg_s"], spread["np_s"], spread["tc"] or 0.0) if not math.isnan(x))
+    ax.axhline(s_err, color="C3", ls="--", lw=1, label=f"seed-to-seed spread ({100 * s_err:.0f}%)")
+    ax.axhline(0.05, color="k", ls=":", lw=1, label="5%")
+    ax.set_xscale("log"); ax.set_yscale("log")
+    ax.set_xlabel("CPU s per simulated µs (1 OpenMP thread)")
+    ax.set_ylabel("max rel. error: steady ⟨R_g⟩, steady n_p, t_c(N/100)")
+    ax.set_title("coagflow speed–accuracy, N=300, φ=0.09, G=1e6, γ=1e-4")
+    ax.legend(fontsize=8)
+    fig.tight_layout(); fig.savefig(os.path.join(out, "pareto.png"), dpi=120)
+except ImportError as exc:
+    print("no matplotlib:", exc)
