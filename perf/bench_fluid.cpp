@@ -24,9 +24,10 @@ fluid::FluidParams fluid_params(const Scene& s, double L) {
 }
 
 void BM_FluidStep(benchmark::State& state) {
-  const int n = int(state.range(0));
-  const Scene s = bench_scene(n);
+  const int requested = int(state.range(0));
+  const Scene s = bench_scene(requested);
   auto sys = make_bench_system(s, Layout::Dilute);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   fluid::FluidSolver fs(fluid_params(s, sys->ip.box));
   fs.set_linear_profile();
   fs.deposit_volume_fraction(sys->P);
@@ -43,9 +44,10 @@ void BM_FluidStep(benchmark::State& state) {
 BENCHMARK(BM_FluidStep)->Apply(all_sizes);
 
 void BM_Deposition(benchmark::State& state) {
-  const int n = int(state.range(0));
-  const Scene s = bench_scene(n);
+  const int requested = int(state.range(0));
+  const Scene s = bench_scene(requested);
   auto sys = make_bench_system(s, Layout::Dilute);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   fluid::FluidSolver fs(fluid_params(s, sys->ip.box));
   VecView drag("drag", n);
   Kokkos::deep_copy(drag, Real(1e-12));
@@ -60,9 +62,10 @@ void BM_Deposition(benchmark::State& state) {
 BENCHMARK(BM_Deposition)->Apply(all_sizes);
 
 void BM_Interpolation(benchmark::State& state) {
-  const int n = int(state.range(0));
-  const Scene s = bench_scene(n);
+  const int requested = int(state.range(0));
+  const Scene s = bench_scene(requested);
   auto sys = make_bench_system(s, Layout::Dilute);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   fluid::FluidSolver fs(fluid_params(s, sys->ip.box));
   fs.set_linear_profile();
   VecView u("u", n), w("vorticity", n);

@@ -14,8 +14,9 @@ namespace {
 
 // ---- neighbour list -------------------------------------------------------
 void BM_NeighborBuild(benchmark::State& state, Layout layout) {
-  const int n = int(state.range(0));
-  auto sys = make_bench_system(bench_scene(n), layout);
+  const int requested = int(state.range(0));
+  auto sys = make_bench_system(bench_scene(requested), layout);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   NeighborList& nl = sys->stepper->neighbors();
   for (auto _ : state) {
     nl.build(sys->P);
@@ -42,8 +43,9 @@ Scene pair_variant_scene(int n, PairVariant v) {
 }
 
 void BM_PairForces(benchmark::State& state, Layout layout, PairVariant variant) {
-  const int n = int(state.range(0));
-  auto sys = make_bench_system(pair_variant_scene(n, variant), layout);
+  const int requested = int(state.range(0));
+  auto sys = make_bench_system(pair_variant_scene(requested, variant), layout);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   const NeighborList& nl = sys->stepper->neighbors();
   LubricationLinks links;
   links.ensure(int(nl.neighbors.extent(0)));
@@ -79,10 +81,11 @@ BENCHMARK_CAPTURE(BM_PairForces, cubic_jkr_only, Layout::Cubic, PairVariant::Jkr
 
 // ---- wall forces ----------------------------------------------------------
 void BM_WallForces(benchmark::State& state, const char* lower) {
-  const int n = int(state.range(0));
-  Scene s = bench_scene(n);
+  const int requested = int(state.range(0));
+  Scene s = bench_scene(requested);
   s.walls.lower = lower;
   auto sys = make_bench_system(s, Layout::Dilute);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   WallLubrication wl;
   wl.ensure(n);
   const Real dt = s.time.dt;
@@ -97,8 +100,9 @@ BENCHMARK_CAPTURE(BM_WallForces, adhesive, "adhesive")->Apply(all_sizes);
 
 // ---- implicit hydrodynamics (PCG on drag + normal lubrication) -------------
 void BM_ImplicitSolve(benchmark::State& state, Layout layout) {
-  const int n = int(state.range(0));
-  auto sys = make_bench_system(bench_scene(n), layout);
+  const int requested = int(state.range(0));
+  auto sys = make_bench_system(bench_scene(requested), layout);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   const NeighborList& nl = sys->stepper->neighbors();
   LubricationLinks links;
   links.ensure(int(nl.neighbors.extent(0)));
@@ -125,8 +129,9 @@ BENCHMARK_CAPTURE(BM_ImplicitSolve, cubic, Layout::Cubic)->Apply(all_sizes);
 
 // ---- cluster labelling and the full cluster analysis -----------------------
 void BM_ClusterLabels(benchmark::State& state, Layout layout, bool full_analysis) {
-  const int n = int(state.range(0));
-  auto sys = make_bench_system(bench_scene(n), layout);
+  const int requested = int(state.range(0));
+  auto sys = make_bench_system(bench_scene(requested), layout);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   sys->step();  // forms the lattice contacts
   IntView labels("labels", n), wall("wall", n);
   const Box box{Real(sys->ip.box)};
@@ -149,10 +154,11 @@ BENCHMARK_CAPTURE(BM_ClusterLabels, analyse_cubic, Layout::Cubic, true)->Apply(a
 
 // ---- one full particle step (one-way coupling, prescribed shear) ------------
 void BM_FullStep(benchmark::State& state, Layout layout, Integrator integrator) {
-  const int n = int(state.range(0));
+  const int requested = int(state.range(0));
   StepperOptions opt;
   opt.integrator = integrator;
-  auto sys = make_bench_system(bench_scene(n), layout, opt);
+  auto sys = make_bench_system(bench_scene(requested), layout, opt);
+  const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   long long builds0 = sys->stepper->neighbors().builds;
   for (auto _ : state) {
     try {

@@ -134,3 +134,19 @@ try:
     fig.tight_layout(); fig.savefig(os.path.join(out, "pareto.png"), dpi=120)
 except ImportError as exc:
     print("no matplotlib:", exc)
+
+# The presets against each other: `two_way` is the accurate preset's numerics
+# on the study scene; `preset_fast` the fast preset's.
+if "two_way" in data and "preset_fast" in data:
+    acc, fast = data["two_way"], data["preset_fast"]
+    c = {name: cost for name, _k, cost, _e, _d in table}
+    for label, other in (("accurate (two_way)", acc), ("ref (one-way, dt 5e-11)", ref)):
+        e = errors(fast, other)
+        msg = (f"preset_fast vs {label}: {c['two_way'] / c['preset_fast']:.2f}× cheaper than accurate; "
+               f"⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, steady ⟨R_g⟩ {pct(e['rg_s'])}, "
+               f"steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
+        print(msg)
+        open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
+    e = errors(data["two_way"], ref)
+    msg = (f"two_way (accurate) vs ref (one-way): ⟨R_g⟩(t) {pct(e['rg_t'])}, steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
+    print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
