@@ -7,7 +7,9 @@
 // a to b, force computed on a), then negated for b. Both threads therefore
 // compute bit-identical pair quantities: Newton's third law holds exactly,
 // and the copy of the contact history that each particle keeps stays equal
-// to its partner's without any communication.
+// to its partner's without any communication. Measured against a half list
+// with atomics (perf/bench_pair_layout.cpp, perf/RESULTS.md): the half list is
+// only 7-10% faster on the CPU, so the deterministic full list is kept.
 #include "core/contacts.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"

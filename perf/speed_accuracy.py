@@ -25,7 +25,8 @@ def load(name):
     t = [float(r["tGphi"]) for r in rows]
     rg = [float(r["Rg_z"]) for r in rows]
     npp = [float(r["n_p"]) for r in rows]
-    return dict(t=t, rg=rg, np=npp, s=s, N=s["n_particles"], status=s.get("status", "?"),
+    eta = [float(r["eta_r"]) for r in rows if r.get("eta_r")]
+    return dict(t=t, rg=rg, np=npp, eta=eta, s=s, N=s["n_particles"], status=s.get("status", "?"),
                 t_end_us=float(rows[-1]["t"]) * 1e6)
 
 
@@ -88,19 +89,29 @@ for name, knob, cpu, _sets in runs:
 spread = errors(data["ref_seed2"], ref)
 
 
+def eta_err(v, r):
+    """Relative error of the mean eta_r over the last 30 % of the rows (two-way runs only)."""
+    if not v["eta"] or not r["eta"]:
+        return None
+    k = lambda xs: sum(xs[-max(1, int(0.3 * len(xs))):]) / max(1, int(0.3 * len(xs)))
+    return abs(k(v["eta"]) - k(r["eta"])) / k(r["eta"])
+
+
+
 def pct(x):
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.1f}%"
 
 
-lines = ["| run | knob changed | CPU s / sim µs | vs base | ⟨R_g⟩(t) RMS rel | n_p(t) RMS / N | steady ⟨R_g⟩ | steady n_p | t_c(N/100) | range tGφ | status |",
-         "|---|---|---|---|---|---|---|---|---|---|---|"]
+lines = ["| run | knob changed | CPU s / sim µs | vs base | ⟨R_g⟩(t) RMS rel | n_p(t) RMS / N | steady ⟨R_g⟩ | steady n_p | t_c(N/100) | steady η_r vs two_way | range tGφ | status |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for name, knob, cost, e, d in table:
     st = "ok" if d["status"] == "finished" else d["status"][:40]
     if e is None:
-        lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | – | – | – | – | – | 0–{d['t'][-1]:.2f} | {st} |")
+        lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | – | – | – | – | – | – | 0–{d['t'][-1]:.2f} | {st} |")
         continue
     lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | {pct(e['rg_t'])} | {pct(e['np_t'])} | "
-                 f"{pct(e['rg_s'])} | {pct(e['np_s'])} | {pct(e['tc'])} | 0–{e['t_max']:.2f} | {st} |")
+                 f"{pct(e['rg_s'])} | {pct(e['np_s'])} | {pct(e['tc'])} | "
+                 f"{pct(eta_err(d, data['two_way'])) if 'two_way' in data and name != 'two_way' else ('–' if not d['eta'] else 'η_r ' + format(sum(d['eta'][-9:]) / len(d['eta'][-9:]), '.3f'))} | 0–{e['t_max']:.2f} | {st} |")
 r = ref
 lines.append("")
 lines.append(f"Reference (`ref`): steady ⟨R_g⟩ = {sum(r['rg'][-int(0.3*len(r['rg'])):]) / int(0.3*len(r['rg'])):.4g} m, "
@@ -136,17 +147,19 @@ except ImportError as exc:
     print("no matplotlib:", exc)
 
 # The presets against each other: `two_way` is the accurate preset's numerics
-# on the study scene; `preset_fast` the fast preset's.
-if "two_way" in data and "preset_fast" in data:
-    acc, fast = data["two_way"], data["preset_fast"]
-    c = {name: cost for name, _k, cost, _e, _d in table}
-    for label, other in (("accurate (two_way)", acc), ("ref (one-way, dt 5e-11)", ref)):
-        e = errors(fast, other)
-        msg = (f"preset_fast vs {label}: {c['two_way'] / c['preset_fast']:.2f}× cheaper than accurate; "
-               f"⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, steady ⟨R_g⟩ {pct(e['rg_s'])}, "
-               f"steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
-        print(msg)
-        open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
+# on the study scene; `preset_fast*` the fast preset's.
+c = {name: cost for name, _k, cost, _e, _d in table}
+if "two_way" in data:
     e = errors(data["two_way"], ref)
-    msg = (f"two_way (accurate) vs ref (one-way): ⟨R_g⟩(t) {pct(e['rg_t'])}, steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
+    msg = (f"two_way (= accurate) vs ref (one-way, dt 5e-11): ⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, "
+           f"steady ⟨R_g⟩ {pct(e['rg_s'])}, steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
     print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
+    for fast in ("preset_fast", "preset_fast_two_way"):
+        if fast not in data:
+            continue
+        for label in ("two_way", "ref"):
+            e = errors(data[fast], data[label])
+            msg = (f"{fast} vs {label}: {c['two_way'] / c[fast]:.2f}× cheaper than accurate (two_way); "
+                   f"⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, steady ⟨R_g⟩ {pct(e['rg_s'])}, "
+                   f"steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
+            print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")

@@ -47,6 +47,7 @@ run() {
   local sets=() s
   for s in "$@"; do sets+=(--set "$s"); done
   local t0 cpu
+  # a finished run of the same NAME is kept (FORCE=1 reruns all); delete its folder after changing its knobs
   if [ -f "$OUT/$name/summary.json" ] && [ -f "$OUT/$name/cpu_s" ] && [ -z "${FORCE:-}" ]; then
     echo "== $name (kept)"; cpu=$(cat "$OUT/$name/cpu_s")
   else
@@ -77,7 +78,8 @@ run explicit_2e-11  "time.integrator=explicit, dt=2e-11 (short run)" \
 run two_way         "flow.coupling=two-way"          flow.coupling=two-way
 run two_way_fs50    "two-way, fluid_steps_per_shear_time=50"  flow.coupling=two-way time.fluid_steps_per_shear_time=50
 run two_way_fs200   "two-way, fluid_steps_per_shear_time=200" flow.coupling=two-way time.fluid_steps_per_shear_time=200
-# The presets on the study scene.
-run preset_fast     "preset fast (examples/presets/fast.toml knobs)" \
-                    time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.skin=0.3 lubrication.enabled=true
+# The presets' numerics on the study scene (`two_way` above is the accurate preset's).
+FAST="time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-6"
+run preset_fast         "preset fast (one-way)"  $FAST
+run preset_fast_two_way "fast knobs with two-way coupling" $FAST flow.coupling=two-way
 /usr/bin/python3 perf/speed_accuracy.py "$OUT"
