@@ -39,6 +39,16 @@ struct ContactStore {
     Kokkos::deep_copy(partner, -1);
   }
 
+  // Gives slot s of particle i to `partner` (-1 = free) with relaxed springs.
+  KOKKOS_INLINE_FUNCTION void reset_slot(int i, int s, int new_partner) const {
+    partner(i, s) = new_partner;
+    for (int c = 0; c < 3; ++c) {
+      slide(i, s, c) = 0;
+      roll(i, s, c) = 0;
+    }
+    twist(i, s) = 0;
+  }
+
   // Slot of partner j in i's table, or -1.
   KOKKOS_INLINE_FUNCTION int find(int i, int j) const {
     for (int s = 0; s < kMaxContacts; ++s)

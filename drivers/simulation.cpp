@@ -16,6 +16,7 @@
 #include "core/scene_io.hpp"
 #include "drivers/atomic_file.hpp"
 #include "drivers/checkpoint.hpp"
+#include "drivers/fluid_setup.hpp"
 #include "drivers/scene_json.hpp"
 #include "drivers/snapshot_writer.hpp"
 #include "drivers/timeseries_writer.hpp"
@@ -144,16 +145,7 @@ void Simulation::setup_particles() {
 
 void Simulation::setup_fluid() {
   if (scene_.flow.coupling != "two-way") return;
-  fluid::FluidParams fp{};
-  fp.viscosity = scene_.flow.viscosity;
-  fp.density = scene_.flow.density;
-  fp.wall_speed = scene_.flow.shear_rate * L_;
-  fp.L = L_;
-  fp.n = fluid::cells_for_box(L_, scene_.particles.radius, scene_.flow.cell_size);
-  fp.kernel_sigma_cells = scene_.flow.kernel_width;
-  fp.viscous_solver.rel_tol = scene_.flow.solver_tolerance;
-  fp.pressure_solver.rel_tol = scene_.flow.solver_tolerance;
-  fluid_ = std::make_unique<fluid::FluidSolver>(fp);
+  fluid_ = std::make_unique<fluid::FluidSolver>(fluid_params_for_scene(scene_, L_));
   fluid_->set_linear_profile();
   fluid_->deposit_volume_fraction(P_);
   flow_.prescribed = false;

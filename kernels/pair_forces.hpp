@@ -116,14 +116,10 @@ inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList
               ovf = 1;
               contact = false;
             } else {
-              cs.partner(i, slot) = j;
-              for (int c = 0; c < 3; ++c) { cs.slide(i, slot, c) = 0; cs.roll(i, slot, c) = 0; }
-              cs.twist(i, slot) = 0;
+              cs.reset_slot(i, slot, j);
             }
           } else if (!contact && slot >= 0) {  // broken: clear the history
-            cs.partner(i, slot) = -1;
-            for (int c = 0; c < 3; ++c) { cs.slide(i, slot, c) = 0; cs.roll(i, slot, c) = 0; }
-            cs.twist(i, slot) = 0;
+            cs.reset_slot(i, slot, -1);
             slot = -1;
           }
 

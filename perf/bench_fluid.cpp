@@ -3,6 +3,7 @@
 // (Gaussian phi' deposition, CIC reaction, trilinear interpolation).
 #include <Kokkos_Core.hpp>
 
+#include "drivers/fluid_setup.hpp"
 #include "fluid/grid.hpp"
 #include "fluid/navier_stokes.hpp"
 #include "perf/bench_support.hpp"
@@ -10,25 +11,12 @@
 namespace coagflow::bench {
 namespace {
 
-fluid::FluidParams fluid_params(const Scene& s, double L) {
-  fluid::FluidParams fp{};
-  fp.viscosity = s.flow.viscosity;
-  fp.density = s.flow.density;
-  fp.wall_speed = s.flow.shear_rate * L;
-  fp.L = L;
-  fp.n = fluid::cells_for_box(L, s.particles.radius, s.flow.cell_size);
-  fp.kernel_sigma_cells = s.flow.kernel_width;
-  fp.viscous_solver.rel_tol = s.flow.solver_tolerance;
-  fp.pressure_solver.rel_tol = s.flow.solver_tolerance;
-  return fp;
-}
-
 void BM_FluidStep(benchmark::State& state) {
   const int requested = int(state.range(0));
   const Scene s = bench_scene(requested);
   auto sys = make_bench_system(s, Layout::Dilute);
   const int n = sys->P.n;  // the cubic block rounds N to a whole cube
-  fluid::FluidSolver fs(fluid_params(s, sys->ip.box));
+  fluid::FluidSolver fs(fluid_params_for_scene(s, sys->ip.box));
   fs.set_linear_profile();
   fs.deposit_volume_fraction(sys->P);
   const double dt_fluid = 1.0 / (s.time.fluid_steps_per_shear_time * s.flow.shear_rate);
@@ -48,7 +36,7 @@ void BM_Deposition(benchmark::State& state) {
   const Scene s = bench_scene(requested);
   auto sys = make_bench_system(s, Layout::Dilute);
   const int n = sys->P.n;  // the cubic block rounds N to a whole cube
-  fluid::FluidSolver fs(fluid_params(s, sys->ip.box));
+  fluid::FluidSolver fs(fluid_params_for_scene(s, sys->ip.box));
   VecView drag("drag", n);
   Kokkos::deep_copy(drag, Real(1e-12));
   for (auto _ : state) {
@@ -66,7 +54,7 @@ void BM_Interpolation(benchmark::State& state) {
   const Scene s = bench_scene(requested);
   auto sys = make_bench_system(s, Layout::Dilute);
   const int n = sys->P.n;  // the cubic block rounds N to a whole cube
-  fluid::FluidSolver fs(fluid_params(s, sys->ip.box));
+  fluid::FluidSolver fs(fluid_params_for_scene(s, sys->ip.box));
   fs.set_linear_profile();
   VecView u("u", n), w("vorticity", n);
   for (auto _ : state) {
