@@ -2,13 +2,43 @@
 // Math functions callable from host and device code alike. Kokkos 3.4 has no
 // Kokkos::sqrt etc. in the main namespace, so kernels use these wrappers.
 #include <cmath>
+#include <cstring>
 #include <Kokkos_Core.hpp>
 
 namespace coagflow::math {
 
 KOKKOS_INLINE_FUNCTION double sqrt(double x) { return ::sqrt(x); }
 KOKKOS_INLINE_FUNCTION float sqrt(float x) { return ::sqrtf(x); }
-KOKKOS_INLINE_FUNCTION double cbrt(double x) { return ::cbrt(x); }
+namespace detail {
+// Cube root of a positive normal double without a library call: a 5-bit
+// guess from the exponent bits (fdlibm's constant), two Halley steps (error
+// cubed each: 2^-15, 2^-45) and one Newton step (2^-90, so the result is the
+// correctly rounded root or 1 ulp off; tested against std::cbrt). glibc's
+// cbrt goes through frexp/scalbn calls and cost ~20% of a JKR contact.
+KOKKOS_INLINE_FUNCTION double cbrt_positive_normal(double x) {
+  unsigned long long bits;
+  memcpy(&bits, &x, sizeof bits);
+  const unsigned long long hi = (bits >> 32) / 3 + 715094163ULL;
+  double y;
+  const unsigned long long guess = hi << 32;
+  memcpy(&y, &guess, sizeof y);
+  for (int k = 0; k < 2; ++k) {
+    const double y3 = y * y * y;
+    y *= (y3 + 2 * x) / (2 * y3 + x);
+  }
+  return y - (y * y * y - x) / (3 * y * y);
+}
+}  // namespace detail
+
+KOKKOS_INLINE_FUNCTION double cbrt(double x) {
+#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
+  return ::cbrt(x);  // a fast hardware-assisted routine on GPUs
+#else
+  // Zero, negatives, subnormals, Inf and NaN go to the library.
+  if (x >= 2.2250738585072014e-308 && x <= 1.7976931348623157e308) return detail::cbrt_positive_normal(x);
+  return ::cbrt(x);
+#endif
+}
 KOKKOS_INLINE_FUNCTION float cbrt(float x) { return ::cbrtf(x); }
 KOKKOS_INLINE_FUNCTION double exp(double x) { return ::exp(x); }
 KOKKOS_INLINE_FUNCTION float exp(float x) { return ::expf(x); }

@@ -94,8 +94,11 @@ void NeighborList::build(const Particles& P) {
   int total = 0;
   if (np > 0) Kokkos::deep_copy(total, Kokkos::subview(offsets, np));
   total_ = total;
-  if (static_cast<int>(neighbors.extent(0)) < total)
-    neighbors = Kokkos::View<int*, MemSpace>("coagflow::nl_neighbors", static_cast<size_t>(total * 1.2) + 16);
+  if (static_cast<int>(neighbors.extent(0)) < total) {
+    const size_t capacity = static_cast<size_t>(total * 1.2) + 16;
+    neighbors = Kokkos::View<int*, MemSpace>("coagflow::nl_neighbors", capacity);
+    mirror = Kokkos::View<int*, MemSpace>("coagflow::nl_mirror", capacity);
+  }
   auto nbr = neighbors;
   Kokkos::parallel_for(
       "coagflow::nl_fill", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i) {
@@ -110,6 +113,21 @@ void NeighborList::build(const Particles& P) {
             --b;
           }
           nbr(b + 1) = key;
+        }
+      });
+  // 3. Mirror entries: binary search of i in the sorted row of j.
+  auto mirror_ = mirror;
+  Kokkos::parallel_for(
+      "coagflow::nl_mirror", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i) {
+        for (int k = offsets_(i); k < offsets_(i + 1); ++k) {
+          const int j = nbr(k);
+          int lo = offsets_(j), hi = offsets_(j + 1) - 1;
+          while (lo < hi) {
+            const int mid = (lo + hi) / 2;
+            if (nbr(mid) < i) lo = mid + 1;
+            else hi = mid;
+          }
+          mirror_(k) = lo;  // the list is symmetric, so nbr(lo) == i
         }
       });
   Kokkos::deep_copy(x_at_build_, P.x);

@@ -78,6 +78,7 @@ struct TimeSection {
   double skin = 0.1;               // time.skin, neighbour skin in units of Rp
   int rebuild_every = 0;           // time.rebuild_every; 0 = on displacement > skin/2, N = every N steps
   double max_overlap = 0.05;       // time.max_overlap, stability guard, units of Rp
+  int sort_every = 1000;           // time.sort_every; spatial sort of the particles every N steps, 0 = never
 };
 
 struct OutputSection {

@@ -99,6 +99,7 @@ const Key kKeys[] = {
     {"time", "skin", Kind::Real, COAGFLOW_FIELD(time, skin), "neighbour skin / Rp"},
     {"time", "rebuild_every", Kind::Int, COAGFLOW_FIELD(time, rebuild_every), "0 = on displacement > skin/2"},
     {"time", "max_overlap", Kind::Real, COAGFLOW_FIELD(time, max_overlap), "stability guard / Rp"},
+    {"time", "sort_every", Kind::Int, COAGFLOW_FIELD(time, sort_every), "spatial sort every N steps, 0 = never"},
 
     {"output", "interval_tGphi", Kind::Real, COAGFLOW_FIELD(output, interval_tGphi), "time-series cadence in t G phi"},
     {"output", "snapshot_interval_tGphi", Kind::Real, COAGFLOW_FIELD(output, snapshot_interval_tGphi), "snapshot cadence in t G phi"},
@@ -636,6 +637,7 @@ void validate(const Scene& s, const Context& ctx) {
          "must be in (0, 1)");
   c.real(t.skin > 0, "time.skin", t.skin, "must be > 0 (units of Rp)");
   c.integer(t.rebuild_every >= 0, "time.rebuild_every", t.rebuild_every, "must be >= 0 (0 = on displacement)");
+  c.integer(t.sort_every >= 0, "time.sort_every", t.sort_every, "must be >= 0 (0 = never sort)");
   c.real(t.max_overlap > 0 && t.max_overlap <= 1, "time.max_overlap", t.max_overlap,
          "must be in (0, 1] (units of Rp)");
   if (f.coupling == "two-way" && f.shear_rate > 0) {

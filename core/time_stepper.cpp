@@ -23,8 +23,36 @@ TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams&
     throw std::invalid_argument("the box (" + std::to_string(ip.box) + " m) is smaller than twice the neighbour reach (" +
                                 std::to_string(cutoff + opt.skin) + " m): use more particles or a larger scene.box");
   nl_.build(P_);
-  links_.ensure(nl_.total_pairs());
+  ensure_buffers();
   wall_lub_.ensure(P.n);
+  refresh_inverse_masses();
+}
+
+void TimeStepper::refresh_inverse_masses() {
+  if (static_cast<int>(inv_mass_.extent(0)) != P_.n) {
+    inv_mass_ = RealView("coagflow::inv_mass", P_.n);
+    inv_inertia_ = RealView("coagflow::inv_inertia", P_.n);
+  }
+  auto m = P_.mass, I = P_.inertia, im = inv_mass_, iI = inv_inertia_;
+  Kokkos::parallel_for(
+      "coagflow::inverse_masses", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
+        im(i) = Real(1) / m(i);
+        iI(i) = Real(1) / I(i);
+      });
+}
+
+void TimeStepper::ensure_buffers() {
+  const int entries = nl_.total_pairs();
+  links_.ensure(entries);
+  pair_results_.ensure(entries);
+}
+
+void TimeStepper::rebuild_neighbors() {
+  nl_.build(P_);
+  ensure_buffers();
+  refresh_inverse_masses();
+  moved_ = false;
+  have_forces_ = false;  // a reordering outside invalidates the stored F(t)
 }
 
 void TimeStepper::set_external_force(VecView f) {
@@ -35,41 +63,40 @@ void TimeStepper::set_external_force(VecView f) {
   have_forces_ = false;  // velocity Verlet's stored F(t) lacks the new force
 }
 
-void TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, StepStats& st) {
-  // One kernel clears force and torque and adds the external force.
-  auto F = P_.force;
-  auto T = P_.torque;
-  auto ext = external_force_;
-  const bool has_ext = ext.extent(0) > 0;
-  Kokkos::parallel_for(
-      "coagflow::reset_forces", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
-        for (int d = 0; d < 3; ++d) {
-          F(i, d) = has_ext ? ext(i, d) : Real(0);
-          T(i, d) = 0;
-        }
-      });
-  if (opt_.drag && !implicit) add_drag_forces(P_, ip_.viscosity, flow);
-  links_.ensure(static_cast<int>(nl_.neighbors.extent(0)));
-  const PairForceStats ps = compute_pair_forces(P_, nl_, C_, ip_, dt_history, true, links_);
-  const WallForceStats ws = compute_wall_forces(P_, C_, ip_, dt_history, true, wall_lub_);
-  if (!implicit) {
-    // The same links, explicitly, with the rate bound that decides whether
-    // an explicit step can integrate them.
-    const Real visc = opt_.drag ? ip_.viscosity : Real(0);
-    const ExplicitLinkResult lr = add_link_forces_explicitly(
-        P_, ImplicitHydrodynamics::make_operator(P_, nl_, links_, wall_lub_, visc, opt_.dt));
-    if (opt_.explicit_rate_guard && lr.max_rate * opt_.dt > Real(2)) throw_rate_guard(lr.max_rate, lr.particle);
-  }
-  st.max_overlap_ratio = ps.max_overlap_ratio > ws.max_penetration_ratio ? ps.max_overlap_ratio : ws.max_penetration_ratio;
-  st.upper_wall_force_x = ws.upper_wall_force_x;
-  st.wall_contacts = ws.wall_contacts;
-  if (ps.overflow) throw InstabilityError("a particle has more than " + std::to_string(kMaxContacts) +
-                                          " contacts: overlaps are far too large; reduce time.dt");
+StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, bool kick,
+                                        StepStats& st) {
+  const PairForceStats ps = evaluate_pairs(
+      P_.n, make_pair_evaluator(P_, nl_, C_, ip_, dt_history, implicit, links_, pair_results_));
+  ForceAssembly fa;
+  fa.x = P_.x; fa.v = P_.v; fa.om = P_.omega; fa.F = P_.force; fa.T = P_.torque;
+  fa.ext = external_force_;
+  fa.has_ext = external_force_.extent(0) > 0;
+  fa.R = P_.radius; fa.inv_mass = inv_mass_; fa.inv_inertia = inv_inertia_;
+  fa.explicit_drag = opt_.drag && !implicit;
+  fa.viscosity = ip_.viscosity;
+  fa.flow = flow;
+  fa.pairs = make_pair_gather(nl_, C_, ip_, links_, pair_results_);
+  fa.wall = make_wall_evaluator(P_, C_, ip_, dt_history, implicit, wall_lub_);
+  fa.rate_bound = !implicit && opt_.explicit_rate_guard;
+  fa.kick = kick;
+  fa.dt = opt_.dt; fa.L = ip_.box; fa.vmax = opt_.speed_limit;
+  StepSummary sum;
+  Kokkos::parallel_reduce("coagflow::force_assembly", Kokkos::RangePolicy<ExecSpace>(0, P_.n), fa, sum);
+  st.max_overlap_ratio = math::max(ps.max_overlap_ratio, sum.max_penetration);
+  st.upper_wall_force_x = sum.upper_force_x;
+  st.wall_contacts = sum.wall_contacts;
+  if (ps.overflow || sum.overflow)
+    throw InstabilityError("a particle has more than " + std::to_string(kMaxContacts) +
+                           " contacts: overlaps are far too large; reduce time.dt");
+  if (fa.rate_bound && sum.max_rate * opt_.dt > Real(2)) throw_rate_guard(sum.max_rate, sum.rate_particle);
+  return sum;
 }
 
 void TimeStepper::throw_rate_guard(Real rate, int particle) const {
   std::ostringstream msg;
-  msg << "unstable run: the lubrication and drag damping rate at particle " << particle << " is " << rate
+  int id = particle;
+  if (particle >= 0 && P_.id.extent(0) > 0) Kokkos::deep_copy(id, Kokkos::subview(P_.id, particle));
+  msg << "unstable run: the lubrication and drag damping rate at particle " << id << " is " << rate
       << " 1/s, so the explicit step dt = " << opt_.dt << " s has rate*dt = " << rate * opt_.dt
       << " > 2 (the stability limit of an explicit damping update) at step " << step_
       << ". Use time.integrator = \"implicit\" or reduce time.dt below " << 2 / rate << " s.";
@@ -77,21 +104,19 @@ void TimeStepper::throw_rate_guard(Real rate, int particle) const {
 }
 
 StepStats TimeStepper::step(const FlowAtParticles& flow) {
-  const bool rebuild = opt_.rebuild_every > 0 ? (step_ % opt_.rebuild_every == 0) : nl_.needs_rebuild(P_);
-  if (rebuild && step_ > 0) nl_.build(P_);
+  const bool rebuild = opt_.rebuild_every > 0 ? (step_ % opt_.rebuild_every == 0) : moved_;
+  if (rebuild && step_ > 0) {
+    nl_.build(P_);
+    ensure_buffers();
+  }
+  moved_ = false;
   StepStats st;
   const Real dt = opt_.dt;
-  auto x = P_.x;
-  auto v = P_.v;
-  auto om = P_.omega;
-  auto F = P_.force;
-  auto T = P_.torque;
-  auto mass = P_.mass;
-  auto inertia = P_.inertia;
   const Box box{ip_.box};
+  StepSummary sum;
 
   if (opt_.integrator == Integrator::Implicit) {
-    compute_forces(flow, dt, true, st);
+    compute_forces(flow, dt, true, false, st);
     FlowAtParticles fl = flow;
     if (!opt_.drag) fl.prescribed = true, fl.shear_rate = 0;
     const Real visc = opt_.drag ? ip_.viscosity : Real(0);
@@ -106,40 +131,36 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
           << ". Raise time.implicit_iterations or reduce time.dt (now " << dt << " s).";
       throw InstabilityError(msg.str());
     }
-    Kokkos::parallel_for(
-        "coagflow::drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
-          x(i, 0) = box.wrap_position(x(i, 0) + dt * v(i, 0));
-          x(i, 1) += dt * v(i, 1);
-          x(i, 2) = box.wrap_position(x(i, 2) + dt * v(i, 2));
-        });
+    Drift drift;
+    drift.x = P_.x; drift.v = P_.v; drift.om = P_.omega;
+    drift.box = box; drift.dt = dt; drift.L = ip_.box; drift.vmax = opt_.speed_limit;
+    drift.moved = nl_.displacement_check();
+    Kokkos::parallel_reduce("coagflow::drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), drift, sum);
   } else {
-    // Velocity Verlet: kick with F(t), drift, forces at t+dt with the
-    // half-step velocity, kick again.
-    if (!have_forces_) compute_forces(flow, 0, false, st);
-    Kokkos::parallel_for(
-        "coagflow::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
-          const Real hm = Real(0.5) * dt / mass(i), hI = Real(0.5) * dt / inertia(i);
-          for (int d = 0; d < 3; ++d) {
-            v(i, d) += hm * F(i, d);
-            om(i, d) += hI * T(i, d);
-          }
-          x(i, 0) = box.wrap_position(x(i, 0) + dt * v(i, 0));
-          x(i, 1) += dt * v(i, 1);
-          x(i, 2) = box.wrap_position(x(i, 2) + dt * v(i, 2));
-        });
-    compute_forces(flow, dt, false, st);
-    Kokkos::parallel_for(
-        "coagflow::kick", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
-          const Real hm = Real(0.5) * dt / mass(i), hI = Real(0.5) * dt / inertia(i);
-          for (int d = 0; d < 3; ++d) {
-            v(i, d) += hm * F(i, d);
-            om(i, d) += hI * T(i, d);
-          }
-        });
+    // Velocity Verlet: kick with F(t) and drift (one kernel), rebuild the
+    // list if the drift asks for it, forces at t+dt with the half-step
+    // velocity and the closing kick (one kernel with the guard).
+    if (!have_forces_) {
+      StepStats unused;
+      compute_forces(flow, 0, false, false, unused);
+    }
+    KickDrift kd;
+    kd.x = P_.x; kd.v = P_.v; kd.om = P_.omega; kd.F = P_.force; kd.T = P_.torque;
+    kd.inv_mass = inv_mass_; kd.inv_inertia = inv_inertia_; kd.box = box; kd.dt = dt;
+    kd.moved = nl_.displacement_check();
+    StepSummary drifted;
+    Kokkos::parallel_reduce("coagflow::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), kd, drifted);
+    if (drifted.moved && opt_.rebuild_every == 0) {
+      nl_.build(P_);
+      ensure_buffers();
+    }
+    sum = compute_forces(flow, dt, false, true, st);
     have_forces_ = true;
   }
+  moved_ = sum.moved != 0;
   ++step_;
-  check_stability(st);
+  if (sum.guard != kGuardOk || st.max_overlap_ratio > opt_.max_overlap)
+    throw_guard(sum.guard, sum.guard_particle, st.max_overlap_ratio);
   return st;
 }
 
@@ -147,49 +168,45 @@ void TimeStepper::check_stability(const StepStats& s) const {
   auto x = P_.x;
   auto v = P_.v;
   auto om = P_.omega;
-  auto R = P_.radius;
   const Real L = ip_.box, vmax = opt_.speed_limit;
-  // Code of the first failure found: 1 NaN, 2 through a wall, 3 too fast.
   using MinLoc = Kokkos::MinLoc<int, int>;
   typename MinLoc::value_type worst;
   Kokkos::parallel_reduce(
       "coagflow::stability_guard", Kokkos::RangePolicy<ExecSpace>(0, P_.n),
       KOKKOS_LAMBDA(int i, typename MinLoc::value_type& w) {
-        int code = 0;
-        Real s2 = 0;
-        bool finite = true;
-        for (int d = 0; d < 3; ++d) {
-          finite = finite && math::isfinite(x(i, d)) && math::isfinite(v(i, d)) && math::isfinite(om(i, d));
-          s2 += v(i, d) * v(i, d);
-        }
-        if (!finite) code = 1;
-        else if (x(i, 1) < 0 || x(i, 1) > L) code = 2;
-        else if (s2 > vmax * vmax) code = 3;
-        const int key = code == 0 ? 1000 : code;
-        if (key < w.val) { w.val = key; w.loc = i; }
+        const int code = guard_code(load3(x, i), load3(v, i), load3(om, i), L, vmax);
+        if (code < w.val) { w.val = code; w.loc = i; }
       },
       MinLoc(worst));
-  if (worst.val == 1000 && !(s.max_overlap_ratio > opt_.max_overlap)) return;
+  if (worst.val == kGuardOk && !(s.max_overlap_ratio > opt_.max_overlap)) return;
+  throw_guard(worst.val, worst.loc, s.max_overlap_ratio);
+}
 
-  // Failure: the message (built only now) says what, when, where and what to change.
+void TimeStepper::throw_guard(int code, int particle, Real overlap) const {
+  // The message (built only now) says what, when, where and what to change.
   const double dt = opt_.dt;
   std::ostringstream advice;
   advice << " at step " << step_ << " (t = " << step_ * dt << " s). Reduce time.dt (now " << dt << " s)"
          << (opt_.integrator == Integrator::Explicit ? " or use time.integrator = \"implicit\"" : "")
          << "; `coagflow check` prints the largest stable step.";
   std::ostringstream msg;
-  if (worst.val < 1000) {
-    const int i = worst.loc;
-    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), Kokkos::subview(x, i, Kokkos::ALL()));
-    auto hv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), Kokkos::subview(v, i, Kokkos::ALL()));
-    msg << "unstable run: particle " << i;
-    if (worst.val == 1) msg << " has a non-finite position or velocity";
-    if (worst.val == 2) msg << " went through a wall";
-    if (worst.val == 3) msg << " moves faster than the guard's limit of " << vmax << " m/s (kinetic energy blow-up)";
-    msg << " (y = " << hx(1) << " m of L = " << L << " m, v = (" << hv(0) << ", " << hv(1) << ", " << hv(2)
+  if (code != kGuardOk) {
+    const int i = particle;
+    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), Kokkos::subview(P_.x, i, Kokkos::ALL()));
+    auto hv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), Kokkos::subview(P_.v, i, Kokkos::ALL()));
+    // The stable id (snapshots, CSV input), not the storage index, which
+    // spatial sorting changes.
+    int id = i;
+    if (P_.id.extent(0) > 0) Kokkos::deep_copy(id, Kokkos::subview(P_.id, i));
+    msg << "unstable run: particle " << id;
+    if (code == kGuardNotFinite) msg << " has a non-finite position or velocity";
+    if (code == kGuardThroughWall) msg << " went through a wall";
+    if (code == kGuardTooFast)
+      msg << " moves faster than the guard's limit of " << opt_.speed_limit << " m/s (kinetic energy blow-up)";
+    msg << " (y = " << hx(1) << " m of L = " << ip_.box << " m, v = (" << hv(0) << ", " << hv(1) << ", " << hv(2)
         << ") m/s)";
   } else {
-    msg << "unstable run: an overlap reached " << s.max_overlap_ratio << " R (the guard allows time.max_overlap = "
+    msg << "unstable run: an overlap reached " << overlap << " R (the guard allows time.max_overlap = "
         << opt_.max_overlap << " R)";
   }
   throw InstabilityError(msg.str() + advice.str());

@@ -14,6 +14,7 @@
 #include "core/contacts.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
+#include "core/step_kernels.hpp"
 #include "kernels/drag_forces.hpp"
 #include "kernels/implicit_hydrodynamics.hpp"
 #include "kernels/interaction_params.hpp"
@@ -74,7 +75,9 @@ class TimeStepper {
   const NeighborList& neighbors() const { return nl_; }
   NeighborList& neighbors() { return nl_; }
   const StepperOptions& options() const { return opt_; }
-  void rebuild_neighbors() { nl_.build(P_); }
+  // Call after moving, reordering or changing the masses of particles from
+  // outside the stepper (it caches 1/m and 1/I).
+  void rebuild_neighbors();
 
   // A constant external force per particle (N, n x 3), added every step to
   // the explicit forces; a zero-size View (the default) means none. A test
@@ -83,14 +86,24 @@ class TimeStepper {
   void set_external_force(VecView f);
   const VecView& external_force() const { return external_force_; }
 
-  // Public because CUDA extended lambdas may not live in private members.
-  // Every force of the step into P.force / P.torque. Normal lubrication goes
-  // to the links (links_, wall_lub_); `implicit` leaves it and the drag to the
-  // implicit solve, otherwise both are added explicitly here.
-  void compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, StepStats& st);
+  // Every force of the step into P.force / P.torque (pair pass 1, then the
+  // fused ForceAssembly). Normal lubrication goes to the links (links_,
+  // wall_lub_); `implicit` leaves it and the drag to the implicit solve,
+  // otherwise both are added explicitly here. `kick` closes a velocity-Verlet
+  // step in the same kernel (and runs the guard on the new velocities).
+  StepSummary compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, bool kick, StepStats& st);
 
  private:
   void throw_rate_guard(Real rate, int particle) const;
+  // Throws InstabilityError for a guard code of step_kernels.hpp (or for an
+  // overlap beyond opt_.max_overlap when code is kGuardOk).
+  [[noreturn]] void throw_guard(int code, int particle, Real overlap) const;
+  void ensure_buffers();
+
+ public:  // CUDA extended lambdas may not live in private member functions
+  void refresh_inverse_masses();
+
+ private:
 
   Particles& P_;
   ContactStore& C_;
@@ -98,11 +111,14 @@ class TimeStepper {
   StepperOptions opt_;
   NeighborList nl_;
   LubricationLinks links_;
+  PairResults pair_results_;
+  RealView inv_mass_, inv_inertia_;  // 1/m and 1/I of the current order
   WallLubrication wall_lub_;
   ImplicitHydrodynamics implicit_;
   VecView external_force_;
   long long step_ = 0;
   bool have_forces_ = false;  // velocity Verlet keeps F(t) from the last step
+  bool moved_ = false;        // the last drift moved a particle beyond skin/2
 };
 
 }  // namespace coagflow

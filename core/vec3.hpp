@@ -29,10 +29,12 @@ KOKKOS_INLINE_FUNCTION Real norm2(const Vec3& a) { return dot(a, a); }
 KOKKOS_INLINE_FUNCTION Real norm(const Vec3& a) { return math::sqrt(dot(a, a)); }
 
 // Row i of a vector View as a Vec3, and the reverse.
+// Forced inline: GCC otherwise leaves them as calls inside the large fused
+// kernels once its inlining budget for the enclosing function runs out.
 template <class View>
-KOKKOS_INLINE_FUNCTION Vec3 load3(const View& v, int i) { return Vec3(v(i, 0), v(i, 1), v(i, 2)); }
+KOKKOS_FORCEINLINE_FUNCTION Vec3 load3(const View& v, int i) { return Vec3(v(i, 0), v(i, 1), v(i, 2)); }
 template <class View>
-KOKKOS_INLINE_FUNCTION void store3(const View& v, int i, const Vec3& a) {
+KOKKOS_FORCEINLINE_FUNCTION void store3(const View& v, int i, const Vec3& a) {
   v(i, 0) = a.x; v(i, 1) = a.y; v(i, 2) = a.z;
 }
 

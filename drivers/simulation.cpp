@@ -14,6 +14,7 @@
 #include "core/cluster_stats.hpp"
 #include "core/placement.hpp"
 #include "core/scene_io.hpp"
+#include "core/spatial_sort.hpp"
 #include "drivers/atomic_file.hpp"
 #include "drivers/checkpoint.hpp"
 #include "drivers/fluid_setup.hpp"
@@ -51,6 +52,17 @@ void set_from_vector(const View& v, const std::vector<double>& src) {
   Kokkos::deep_copy(v, h);
 }
 std::string backend_name() { return ExecSpace::name(); }
+
+// Per-particle rows (`components` values each) moved from index order to
+// particle-id order: out[id(i)] = in[i]. Outputs are written in id order so
+// that frames stay comparable whatever order the particles are stored in.
+template <class T, class IdMirror>
+std::vector<T> in_id_order(const std::vector<T>& in, const IdMirror& id, int components) {
+  std::vector<T> out(in.size());
+  for (size_t i = 0; i < id.extent(0); ++i)
+    for (int c = 0; c < components; ++c) out[components * size_t(id(i)) + c] = in[components * i + c];
+  return out;
+}
 
 }  // namespace
 
@@ -160,6 +172,26 @@ void Simulation::update_flow_at_particles() {
   if (fluid_) fluid_->interpolate(P_, flow_.u, flow_.vorticity);
 }
 
+void Simulation::sort_particles() {
+  // Cells of the neighbour reach: a particle's neighbours lie in its own and
+  // the adjacent cells, which Morton order keeps close in memory.
+  const NeighborList& nl = stepper_->neighbors();
+  const IntView perm = spatial_sort_permutation(P_, Box{Real(L_)}, nl.cutoff + nl.skin, CellOrder::Morton);
+  apply_permutation(P_, C_, perm);
+  // Every other per-particle array the run keeps between steps. The fluid
+  // solver keeps only grid fields; the cluster labels are recomputed before
+  // each use but follow along so they never refer to stale indices.
+  permute_rows(drag_sum_, perm);
+  permute_rows(drag_now_, perm);
+  permute_rows(flow_.u, perm);
+  permute_rows(flow_.vorticity, perm);
+  permute_rows(labels_, perm);
+  permute_rows(wall_attached_, perm);
+  permute_rows(stepper_->external_force(), perm);
+  stepper_->rebuild_neighbors();
+  ++sorts_;
+}
+
 void Simulation::log(const std::string& line) {
   log_text_ += line + "\n";
   if (!opt_.run_dir.empty() && fs::exists(opt_.run_dir)) io::write_text_atomic(opt_.run_dir + "/log.txt", log_text_);
@@ -196,7 +228,8 @@ int Simulation::run() {
        << scene_.time.integrator << ", coupling " << scene_.flow.coupling;
   if (fluid_) head << " (" << fluid_->cells() << "^3 cells, " << substeps << " particle steps per fluid step)";
   head << "\nh0 = " << ip_.pair.h0 << " m, DLVO cut-off gap = " << ip_.pair.dlvo_cutoff_gap << " m, pair reach = "
-       << ip_.pair_reach_gap << " m, neighbour pairs = " << stepper_->neighbors().total_pairs() / 2;
+       << ip_.pair_reach_gap << " m, neighbour pairs = " << stepper_->neighbors().total_pairs() / 2
+       << ", spatial sort " << (scene_.time.sort_every > 0 ? "every " + std::to_string(scene_.time.sort_every) + " steps" : "off");
   log(head.str() + (opt_.resume ? "\nresumed at step " + std::to_string(stepper_->steps()) : ""));
 
   if (!opt_.resume) {
@@ -242,6 +275,7 @@ int Simulation::run() {
       }
       // One fluid step's worth of particle steps with the fluid frozen.
       for (int k = 0; k < substeps; ++k) {
+        if (scene_.time.sort_every > 0 && stepper_->steps() % scene_.time.sort_every == 0) sort_particles();
         if (fluid_) update_flow_at_particles();
         last_ = stepper_->step(flow_);
         if (fluid_) {
@@ -355,14 +389,22 @@ void Simulation::write_snapshot() {
   f.tGphi = tGphi();
   f.step = stepper_->steps();
   f.n = P_.n;
-  f.position = host_vector(P_.x);
-  f.velocity = host_vector(P_.v);
-  f.angular_velocity = host_vector(P_.omega);
-  f.radius = host_vector(P_.radius);
+  auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), P_.id);
+  f.position = in_id_order(host_vector(P_.x), id, 3);
+  f.velocity = in_id_order(host_vector(P_.v), id, 3);
+  f.angular_velocity = in_id_order(host_vector(P_.omega), id, 3);
+  f.radius = in_id_order(host_vector(P_.radius), id, 1);
   auto lab = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), labels_);
   auto wa = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), wall_attached_);
-  f.cluster_id.assign(lab.data(), lab.data() + P_.n);
-  f.wall_attached.assign(wa.data(), wa.data() + P_.n);
+  // The labels name each cluster by its smallest storage index; the file
+  // names it by its smallest particle id (the same thing in id order), so a
+  // cluster keeps its number across sorts.
+  std::vector<int> smallest_id(P_.n, std::numeric_limits<int>::max());
+  for (int i = 0; i < P_.n; ++i) smallest_id[lab(i)] = std::min(smallest_id[lab(i)], id(i));
+  std::vector<int> cluster(P_.n);
+  for (int i = 0; i < P_.n; ++i) cluster[i] = smallest_id[lab(i)];
+  f.cluster_id = in_id_order(cluster, id, 1);
+  f.wall_attached = in_id_order(std::vector<int>(wa.data(), wa.data() + P_.n), id, 1);
   if (fluid_) {
     f.cells = fluid_->cells();
     fluid_->cell_centre_fields(f.fluid_velocity, f.fluid_pressure, f.fluid_volume_fraction);
@@ -381,6 +423,10 @@ void Simulation::write_checkpoint() {
   d.real_arrays["particles/omega"] = host_vector(P_.omega);
   d.real_arrays["particles/radius"] = host_vector(P_.radius);
   d.shapes["particles/x"] = d.shapes["particles/v"] = d.shapes["particles/omega"] = {n, 3};
+  // Stored in the current (sorted) order with the ids, so a resumed run
+  // continues in exactly the memory order, hence summation order, it had.
+  auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), P_.id);
+  d.int_arrays["particles/id"].assign(id.data(), id.data() + id.size());
   auto partner = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), C_.partner);
   d.int_arrays["contacts/partner"].assign(partner.data(), partner.data() + partner.size());
   d.shapes["contacts/partner"] = {n, size_t(kMaxContacts)};
@@ -432,6 +478,13 @@ void Simulation::restore_checkpoint() {
   set_from_vector(P_.omega, get("particles/omega"));
   set_from_vector(P_.radius, get("particles/radius"));
   {
+    // Checkpoints without ids (written before spatial sorting) are in id order.
+    auto id = Kokkos::create_mirror_view(P_.id);
+    const auto it = d.int_arrays.find("particles/id");
+    if (it != d.int_arrays.end() && it->second.size() != id.size())
+      throw std::runtime_error(opt_.run_dir + "/checkpoint.h5: particles/id has the wrong size");
+    for (size_t i = 0; i < id.size(); ++i) id(i) = it != d.int_arrays.end() ? static_cast<int>(it->second[i]) : int(i);
+    Kokkos::deep_copy(P_.id, id);
     auto h = Kokkos::create_mirror_view(C_.partner);
     const auto& src = d.int_arrays.at("contacts/partner");
     for (size_t i = 0; i < h.size(); ++i) h.data()[i] = static_cast<int>(src[i]);

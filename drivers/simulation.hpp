@@ -57,6 +57,12 @@ class Simulation {
   void write_summary(double wall_time_s, const std::string& status);
   void log(const std::string& line);
   void update_flow_at_particles();
+  // Reorders every per-particle array into spatial (cell) order and rebuilds
+  // the neighbour list; run at the start of every step whose absolute index
+  // is a multiple of time.sort_every, so a resumed run sorts where the
+  // uninterrupted one did.
+  void sort_particles();
+  long long particle_sorts() const { return sorts_; }
   double time() const { return static_cast<double>(stepper_->steps()) * scene_.time.dt; }
   double tGphi() const { return time() * scene_.flow.shear_rate * scene_.scene.volume_fraction; }
 
@@ -81,6 +87,7 @@ class Simulation {
   StepStats last_;
   double last_eta_r_ = 0;
   std::string log_text_;
+  long long sorts_ = 0;  // spatial sorts done by this process
 };
 
 }  // namespace coagflow

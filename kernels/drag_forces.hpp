@@ -18,24 +18,6 @@ struct FlowAtParticles {
   KOKKOS_INLINE_FUNCTION Vec3 vort(int i) const { return prescribed ? Vec3(0, 0, -shear_rate) : load3(vorticity, i); }
 };
 
-// Adds drag and fluid torque to P.force / P.torque (explicit treatment).
-inline void add_drag_forces(const Particles& P, Real viscosity, const FlowAtParticles& flow) {
-  auto x = P.x;
-  auto v = P.v;
-  auto om = P.omega;
-  auto R = P.radius;
-  auto F = P.force;
-  auto T = P.torque;
-  const FlowAtParticles fl = flow;
-  Kokkos::parallel_for(
-      "coagflow::drag_forces", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
-        const Vec3 fd = law::stokes_drag(viscosity, R(i), fl.velocity(i, x(i, 1)), load3(v, i));
-        const Vec3 md = law::fluid_torque(viscosity, R(i), fl.vort(i), load3(om, i));
-        F(i, 0) += fd.x; F(i, 1) += fd.y; F(i, 2) += fd.z;
-        T(i, 0) += md.x; T(i, 1) += md.y; T(i, 2) += md.z;
-      });
-}
-
 // Drag on each particle at its current velocity (for the fluid's reaction).
 inline void drag_on_particles(const Particles& P, Real viscosity, const FlowAtParticles& flow, const VecView& out) {
   auto x = P.x;

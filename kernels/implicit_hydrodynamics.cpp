@@ -32,26 +32,6 @@ ResistanceOperator ImplicitHydrodynamics::make_operator(const Particles& P, cons
   return A;
 }
 
-ExplicitLinkResult add_link_forces_explicitly(const Particles& P, const ResistanceOperator& A) {
-  auto v = P.v;
-  auto F = P.force;
-  using MaxLoc = Kokkos::MaxLoc<Real, int>;
-  typename MaxLoc::value_type worst;
-  Kokkos::parallel_reduce(
-      "coagflow::explicit_lubrication", Kokkos::RangePolicy<ExecSpace>(0, P.n),
-      KOKKOS_LAMBDA(int i, typename MaxLoc::value_type& w) {
-        const Vec3 f = A.link_force(i, v);
-        F(i, 0) += f.x; F(i, 1) += f.y; F(i, 2) += f.z;
-        const Real rate = A.rate_bound(i);
-        if (rate > w.val) { w.val = rate; w.loc = i; }
-      },
-      MaxLoc(worst));
-  ExplicitLinkResult r;
-  r.max_rate = worst.val;
-  r.particle = worst.loc;
-  return r;
-}
-
 void ImplicitHydrodynamics::apply(const Particles& P, const NeighborList& nl, const LubricationLinks& links,
                                   const WallLubrication& wl, Real viscosity, Real dt, const VecView& in,
                                   const VecView& out) const {

@@ -61,26 +61,7 @@ struct ResistanceOperator {
   KOKKOS_INLINE_FUNCTION Vec3 row(int i, const VecView& in) const {
     return (mass(i) / dt + law::stokes_drag_coefficient(viscosity, radius(i))) * load3(in, i) - link_force(i, in);
   }
-
-  // Gershgorin bound of row i of M^-1 C: (c_d + c_w + 2 sum_j c_ij)/m_i >=
-  // every damping rate the row takes part in. Explicit integration of the
-  // damping is stable when dt * max_i bound_i < 2; the bound is exact for an
-  // isolated pair (c/m*) and a particle at a wall (c_w/m), and at most ~30%
-  // high for a compact cluster.
-  KOKKOS_INLINE_FUNCTION Real rate_bound(int i) const {
-    Real s = law::stokes_drag_coefficient(viscosity, radius(i)) + c_lower(i) + c_upper(i);
-    for (int k = offsets(i); k < offsets(i + 1); ++k) s += Real(2) * c(k);
-    return s / mass(i);
-  }
 };
-
-// Explicit treatment of the same links (the explicit integrator): adds
-// link_force to P.force and returns the largest rate_bound and its particle.
-struct ExplicitLinkResult {
-  Real max_rate = 0;  // 1/s
-  int particle = -1;
-};
-ExplicitLinkResult add_link_forces_explicitly(const Particles& P, const ResistanceOperator& A);
 
 class ImplicitHydrodynamics {
  public:

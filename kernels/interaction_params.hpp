@@ -5,6 +5,7 @@
 #include "core/types.hpp"
 #include "kernels/electrostatic.hpp"
 #include "kernels/hydration.hpp"
+#include "kernels/jkr.hpp"
 #include "kernels/lubrication.hpp"
 
 namespace coagflow {
@@ -21,6 +22,13 @@ struct PairLawParams {
   Real restitution = 0.5;
   bool damping = true, sliding = true, rolling = true, twisting = true;
   Real friction = 0.5, rolling_angle = 0.785398;
+  // JKR scales of the scene's nominal pair (R* = uniform_rstar), so that
+  // monodisperse scenes skip the cube root of jkr_scales in every contact.
+  Real uniform_rstar = -1;
+  law::JkrScales uniform_jkr{0, 0, 0};
+  KOKKOS_INLINE_FUNCTION law::JkrScales jkr_scales_for(Real Rstar) const {
+    return Rstar == uniform_rstar ? uniform_jkr : law::jkr_scales(surface_energy, Rstar, Estar);
+  }
 };
 
 struct WallLawParams {
@@ -43,6 +51,9 @@ struct InteractionParams {
   Real box = 0;
   // Largest surface gap at which any pair force acts: max(DLVO, lubrication window, deltaC).
   Real pair_reach_gap = 0;
+  // Largest gap to a wall at which any wall law acts: hydration, DLVO,
+  // lubrication window, the JKR break distance.
+  Real wall_reach_gap = 0;
 };
 
 }  // namespace coagflow

@@ -29,6 +29,13 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   pp.rolling_angle = p.rolling_angle;
   pp.h0 = pp.adhesive ? law::solve_h0_pair(R, R, p.hamaker, pp.double_layer, p.surface_energy, pp.Estar)
                       : p.min_gap_no_adhesion;
+  if (pp.adhesive) {
+    // The same expression as the pair kernel's R* = Ra Rb / (Ra + Rb), so the
+    // comparison there is exact for particles of radius R.
+    const Real Rp = Real(R);
+    pp.uniform_rstar = Rp * Rp / (Rp + Rp);
+    pp.uniform_jkr = law::jkr_scales(pp.surface_energy, pp.uniform_rstar, pp.Estar);
+  }
   const bool any_dlvo = p.hamaker > 0 || pp.double_layer_on;
   pp.dlvo_cutoff_gap =
       any_dlvo ? law::dlvo_cutoff_gap_pair(R, R, p.hamaker, pp.double_layer, pp.h0, p.dlvo_cutoff) : 0.0;
@@ -63,6 +70,14 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
     reach = std::max(reach, 1.01 * double(js.deltaC));
   }
   ip.pair_reach_gap = reach;
+
+  // Reach of the wall laws (gap to a wall). Contacts with the adhesive wall
+  // are never skipped (the kernel checks the contact flag), so the JKR break
+  // distance need not be included. Radii are clamped to at most 2 R.
+  double wall_reach = wp.hydration_cutoff_gap;
+  if (wp.lower_adhesive) wall_reach = std::max(wall_reach, double(wp.dlvo_cutoff_gap));
+  if (ip.lubrication) wall_reach = std::max(wall_reach, s.lubrication.eps_out * R * (s.scene.radius_spread > 0 ? 2.0 : 1.0));
+  ip.wall_reach_gap = 1.01 * wall_reach;
   return ip;
 }
 

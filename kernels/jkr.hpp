@@ -84,6 +84,18 @@ KOKKOS_INLINE_FUNCTION Real jkr_contact_radius(Real overlap, JkrScales s) {
   return s.a0 * jkr_x_of_d(overlap / s.deltaC);
 }
 
+// Both at once from one root of the quartic (the contact kernels need both;
+// the root's cube root is the costliest operation of a contact).
+struct JkrContact {
+  Real radius;  // a
+  Real force;   // F_ne, positive = repulsive
+};
+KOKKOS_INLINE_FUNCTION JkrContact jkr_contact(Real overlap, JkrScales s) {
+  const Real y = jkr_sqrt_x_of_d(overlap / s.deltaC);
+  const Real y3 = y * y * y;
+  return JkrContact{s.a0 * y * y, Real(4) * s.FC * y3 * (y3 - Real(1))};
+}
+
 // Johnson's total energy (elastic minus work of adhesion) along the JKR
 // equilibrium curve, as the integral of F d(overlap) in x:
 // U = F_C deltaC 6^{1/3} [(16/5) x^5 - (16/3) x^{7/2} + (4/3) x^2].

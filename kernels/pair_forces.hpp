@@ -2,14 +2,21 @@
 // The particle-particle loop: DLVO outside contact, JKR (or Hertz) inside,
 // contact damping, sliding/twisting/rolling resistance and lubrication.
 //
-// Each particle i visits its full neighbour row. The pair (i, j) is always
-// evaluated in its canonical orientation a = min(i, j), b = max(i, j) (n from
-// a to b, force computed on a), then negated for b. Both threads therefore
-// compute bit-identical pair quantities: Newton's third law holds exactly,
-// and the copy of the contact history that each particle keeps stays equal
-// to its partner's without any communication. Measured against a half list
-// with atomics (perf/bench_pair_layout.cpp, perf/RESULTS.md): the half list is
-// only 7-10% faster on the CPU, so the deterministic full list is kept.
+// Each pair is evaluated once, by its lower index a (in canonical
+// orientation: n from a to b), in two kernels without atomics:
+//  1. PairEvaluator: thread a visits the entries of its row with b > a,
+//     updates the contact history in a's table and writes the pair's force
+//     on a and torques on a and b into PairResults, at a's entry.
+//  2. PairGather (called per particle, e.g. from the stepper's fused force
+//     kernel): thread i sums its whole row in row order, reading its own
+//     entries for partners above it and the mirror entry (NeighborList::
+//     mirror) for partners below it, and copies the updated history of those
+//     pairs from the partner's table into its own.
+// The summation order is the row order, whatever the thread layout, so
+// results are bit-identical on every backend and thread count; Newton's
+// third law holds exactly (b receives the negated force of a); each thread
+// writes only its own particle's slots. Evaluating each pair once halves the
+// contact-law work against evaluating it from both sides (perf/RESULTS.md).
 #include "core/contacts.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -22,7 +29,8 @@
 
 namespace coagflow {
 
-// Normal lubrication of each neighbour entry, for the implicit solve.
+// Normal lubrication of each neighbour entry, for the implicit solve and the
+// explicit rate bound. Both entries of a pair hold the same c and n.
 struct LubricationLinks {
   RealView coefficient;  // c (N s/m) per neighbour-list entry; 0 when outside the window
   VecView normal;        // unit normal of the pair (either sign)
@@ -34,162 +42,308 @@ struct LubricationLinks {
   }
 };
 
+// What pass 1 leaves for pass 2, per entry of the lower index's row.
+struct PairResults {
+  VecView force_a;   // force on a (b gets the negative)
+  VecView torque_a;  // torque on a
+  VecView torque_b;  // torque on b
+  // kPairNoForce: beyond reach; kPairNoContact: a force without a contact;
+  // kPairBroken: as kPairNoContact, and the contact broke this step; >= 0:
+  // a contact, whose history is in slot `state` of a's table.
+  IntView state;
+  void ensure(int entries) {
+    if (static_cast<int>(state.extent(0)) < entries) {
+      force_a = VecView("coagflow::pair_force_a", entries);
+      torque_a = VecView("coagflow::pair_torque_a", entries);
+      torque_b = VecView("coagflow::pair_torque_b", entries);
+      state = IntView("coagflow::pair_state", entries);
+    }
+  }
+};
+
+inline constexpr int kPairBroken = -3;
+inline constexpr int kPairNoForce = -2;
+inline constexpr int kPairNoContact = -1;
+
 struct PairForceStats {
   Real max_overlap_ratio = 0;  // max overlap / min radius over pairs
   int overflow = 0;            // a particle ran out of contact slots
 };
 
-// Adds pair forces and torques into P.force / P.torque, updates contact
-// histories with step dt_history (0 = evaluate without advancing springs).
-// implicit_lubrication: normal lubrication goes to `links` instead of forces.
-inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList& nl, const ContactStore& C,
-                                          const InteractionParams& ip, Real dt_history, bool implicit_lubrication,
-                                          LubricationLinks links) {
-  auto x = P.x;
-  auto v = P.v;
-  auto om = P.omega;
-  auto R = P.radius;
-  auto mass = P.mass;
-  auto F = P.force;
-  auto T = P.torque;
-  auto offsets = nl.offsets;
-  auto nbr = nl.neighbors;
-  const Box box = nl.box;
-  const PairLawParams pp = ip.pair;
-  const law::LubricationParams lub = ip.lub;
-  const bool lub_on = ip.lubrication, lub_t = ip.lubrication_tangential;
-  const Real reach_gap = ip.pair_reach_gap;
-  auto lub_c = links.coefficient;
-  auto lub_n = links.normal;
-  const ContactStore cs = C;
+// Pass 1 as a functor: operator()(a, max_overlap, overflow) evaluates the
+// pairs (a, b > a). implicit_lubrication: normal lubrication only goes to the
+// links (the implicit solve applies it); otherwise it is also in the force.
+struct PairEvaluator {
+  VecView x, v, om;
+  RealView R, mass;
+  Kokkos::View<int*, MemSpace> offsets, nbr;
+  Box box;
+  PairLawParams pp;
+  law::LubricationParams lub;
+  bool lub_on = true, lub_t = false, implicit_lubrication = true;
+  Real reach_gap = 0, dt_history = 0;
+  ContactStore cs;
+  LubricationLinks links;
+  PairResults out;
 
-  PairForceStats stats;
+  KOKKOS_INLINE_FUNCTION void operator()(int a, Real& ov_max, int& ovf) const {
+    for (int k = offsets(a + 1) - 1; k >= offsets(a); --k) {  // rows are sorted: partners above a come last
+      const int b = nbr(k);
+      if (b < a) break;
+      evaluate(a, b, k, ov_max, ovf);
+    }
+  }
+
+  KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, Real& ov_max, int& ovf) const {
+    const Vec3 d(box.wrap_delta(x(b, 0) - x(a, 0)), x(b, 1) - x(a, 1), box.wrap_delta(x(b, 2) - x(a, 2)));
+    const Real u = norm(d);
+    const Real Ra = R(a), Rb = R(b);
+    const Real h = u - Ra - Rb;
+    int slot = cs.find(a, b);
+    const bool had_contact = slot >= 0;
+    links.coefficient(k) = 0;
+    if (slot < 0 && h > reach_gap) {
+      out.state(k) = kPairNoForce;
+      return;
+    }
+    const Vec3 n = (Real(1) / u) * d;
+    const Real overlap = -h;
+    // Lever arms of the contact forces: the contact point lies in the middle
+    // of the overlap, arm_a + arm_b = u. Then a rigidly rotating pair has
+    // w_t = 0 exactly (its springs stay relaxed) and the tangential force
+    // with its torques conserves angular momentum exactly; with arms R_a, R_b
+    // both fail by O(overlap/R).
+    const Real arm_a = Ra - Real(0.5) * overlap, arm_b = Rb - Real(0.5) * overlap;
+    const Vec3 va = load3(v, a), vb = load3(v, b), oma = load3(om, a), omb = load3(om, b);
+    const Vec3 w = law::contact_velocity_pair(va, vb, oma, omb, arm_a, arm_b, n);
+    const Real wn = dot(w, n);
+    const Vec3 wt = w - wn * n;
+    const Real Rstar = Ra * Rb / (Ra + Rb);
+    const Real Rmin = math::min(Ra, Rb);
+    if (overlap / Rmin > ov_max) ov_max = overlap / Rmin;
+
+    // Contact state: JKR hysteresis (form at overlap >= 0, break below
+    // -deltaC), or Hertz contact while overlapping without adhesion.
+    law::JkrScales js{0, 0, 0};
+    if (pp.adhesive) js = pp.jkr_scales_for(Rstar);
+    bool contact = slot >= 0;
+    if (pp.adhesive) {
+      if (!contact && overlap >= 0) contact = true;
+      else if (contact && overlap < -js.deltaC) contact = false;
+    } else {
+      contact = overlap > 0;
+    }
+    if (contact && slot < 0) {  // new contact: take a free slot, springs start at zero
+      slot = cs.find(a, -1);
+      if (slot < 0) {
+        ovf = 1;
+        contact = false;
+      } else {
+        cs.reset_slot(a, slot, b);
+      }
+    } else if (!contact && slot >= 0) {  // broken: clear the history
+      cs.reset_slot(a, slot, -1);
+      slot = -1;
+    }
+
+    Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
+    Vec3 Ft;      // tangential force on a
+    Vec3 Ma;      // pure moments on a (twisting, rolling); -Ma on b
+    Vec3 Flub;    // tangential lubrication force on a
+    if (contact) {
+      Real ac, Fne;
+      if (pp.adhesive) {
+        const law::JkrContact jc = law::jkr_contact(overlap, js);
+        ac = jc.radius;
+        Fne = jc.force;
+      } else {
+        ac = law::hertz_contact_radius(overlap, Rstar);
+        Fne = law::hertz_force(overlap, Rstar, pp.Estar);
+      }
+      Fn += Fne;
+      if (!pp.adhesive && pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
+      const Real mstar = mass(a) * mass(b) / (mass(a) + mass(b));
+      const Real etaN = pp.damping ? law::normal_damping_coefficient(pp.restitution, mstar, ac, pp.Estar) : Real(0);
+      Fn += etaN * wn;  // -etaN w_n on a, written as a normal component
+      if (pp.sliding || pp.twisting || pp.rolling) {
+        const law::TangentialCoefficients tc = law::tangential_coefficients(
+            ac, js.a0, pp.Gstar, etaN, Fne, js.FC, Rstar, pp.friction, pp.rolling_angle);
+        if (pp.sliding) {
+          const law::SlidingResult sr =
+              law::sliding_force(Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)), n, wt,
+                                 tc.kT, tc.etaT, tc.Fcrit, dt_history);
+          Ft += sr.force;
+          for (int c = 0; c < 3; ++c) cs.slide(a, slot, c) = sr.spring[c];
+        }
+        const Vec3 dOm = oma - omb;
+        if (pp.twisting) {
+          const law::TwistResult tr =
+              law::twisting_moment(cs.twist(a, slot), dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt_history);
+          Ma += tr.moment * n;
+          cs.twist(a, slot) = tr.angle;
+        }
+        if (pp.rolling && tc.kR > 0) {
+          const law::RollResult rr =
+              law::rolling_moment(Vec3(cs.roll(a, slot, 0), cs.roll(a, slot, 1), cs.roll(a, slot, 2)), n,
+                                  law::tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt_history);
+          Ma += rr.moment;
+          for (int c = 0; c < 3; ++c) cs.roll(a, slot, c) = rr.angle[c];
+        }
+      }
+    } else if (h < pp.dlvo_cutoff_gap) {
+      if (pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
+      if (pp.double_layer_on) Fn += law::edl_force(math::max(h, Real(0)), Rstar, pp.double_layer);
+    }
+
+    if (lub_on && h < lub.eps_out * Rmin) {
+      const Real c = law::lub_normal_pair_coefficient(h, Ra, Rb, lub);
+      links.coefficient(k) = c;
+      store3(links.normal, k, n);
+      if (!implicit_lubrication) Fn += c * wn;
+      if (lub_t) {  // PHYSICS.md §5: on w with arms R_a, R_b, torques R_a n x F on a, R_b n x F on b
+        const Vec3 w_lub = law::contact_velocity_pair(va, vb, oma, omb, Ra, Rb, n);
+        Flub = (-law::lub_tangential_pair_coefficient(h, Ra, Rb, lub)) * law::tangential_part(w_lub, n);
+      }
+    }
+
+    // Tangential forces turn both spheres the same way (arm n x F_t on each).
+    // Without a contact and without tangential lubrication the torques are
+    // zero: they are not stored (PairGather knows), which halves the memory
+    // traffic of the DLVO-only pairs that dominate dilute scenes.
+    store3(out.force_a, k, (-Fn) * n + Ft + Flub);
+    if (contact || lub_t) {
+      store3(out.torque_a, k, arm_a * cross(n, Ft) + Ra * cross(n, Flub) + Ma);
+      store3(out.torque_b, k, arm_b * cross(n, Ft) + Rb * cross(n, Flub) - Ma);
+    }
+    out.state(k) = contact ? slot : (had_contact ? kPairBroken : kPairNoContact);
+  }
+};
+
+// Pass 2, per particle: the pair force and torque on i, summed over its row.
+// Also mirrors the links and the contact history of the pairs whose lower
+// index is the partner into i's own entries and table.
+struct PairGather {
+  Kokkos::View<int*, MemSpace> offsets, nbr, mirror;
+  ContactStore cs;
+  LubricationLinks links;
+  PairResults res;
+  bool torques_without_contact = false;  // tangential lubrication is on
+
+  struct Sum {
+    Vec3 force, torque;
+    Real link_coefficients = 0;  // sum of the row's lubrication coefficients
+    bool overflow = false;
+  };
+
+  KOKKOS_FORCEINLINE_FUNCTION Sum operator()(int i) const {
+    Sum s;
+    for (int k = offsets(i); k < offsets(i + 1); ++k) {
+      const int j = nbr(k);
+      if (j > i) {  // i is the pair's a: its own entry
+        const int state = res.state(k);
+        if (state == kPairNoForce) continue;
+        s.force += load3(res.force_a, k);
+        if (state >= 0 || torques_without_contact) s.torque += load3(res.torque_a, k);
+        s.link_coefficients += links.coefficient(k);
+        continue;
+      }
+      const int m = mirror(k);  // i is b: the partner's entry
+      const int state = res.state(m);
+      // Both tables hold a pair's contact together, so i has a slot for j
+      // only if j had one at the start of the step: look it up only then.
+      if (state >= 0) {  // in contact: i's copy of the history follows a's
+        int own = cs.find(i, j);
+        if (own < 0) {
+          own = cs.find(i, -1);
+          if (own < 0) {
+            s.overflow = true;
+          } else {
+            cs.partner(i, own) = j;
+          }
+        }
+        if (own >= 0) {
+          for (int c = 0; c < 3; ++c) {
+            cs.slide(i, own, c) = cs.slide(j, state, c);
+            cs.roll(i, own, c) = cs.roll(j, state, c);
+          }
+          cs.twist(i, own) = cs.twist(j, state);
+        }
+      } else if (state == kPairBroken) {
+        const int own = cs.find(i, j);
+        if (own >= 0) cs.reset_slot(i, own, -1);
+      }
+      if (state == kPairNoForce) {
+        links.coefficient(k) = 0;
+        continue;
+      }
+      s.force -= load3(res.force_a, m);
+      if (state >= 0 || torques_without_contact) s.torque += load3(res.torque_b, m);
+      const Real c = links.coefficient(m);
+      links.coefficient(k) = c;
+      if (c != Real(0)) store3(links.normal, k, load3(links.normal, m));
+      s.link_coefficients += c;
+    }
+    return s;
+  }
+};
+
+// The two passes set up for one evaluation (links and res must hold
+// nl.total_pairs() entries: LubricationLinks::ensure, PairResults::ensure).
+inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList& nl, const ContactStore& C,
+                                         const InteractionParams& ip, Real dt_history, bool implicit_lubrication,
+                                         const LubricationLinks& links, const PairResults& res) {
+  PairEvaluator e;
+  e.x = P.x; e.v = P.v; e.om = P.omega; e.R = P.radius; e.mass = P.mass;
+  e.offsets = nl.offsets; e.nbr = nl.neighbors; e.box = nl.box;
+  e.pp = ip.pair; e.lub = ip.lub; e.lub_on = ip.lubrication; e.lub_t = ip.lubrication_tangential;
+  e.implicit_lubrication = implicit_lubrication;
+  e.reach_gap = ip.pair_reach_gap; e.dt_history = dt_history;
+  e.cs = C; e.links = links; e.out = res;
+  return e;
+}
+inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C, const InteractionParams& ip,
+                                   const LubricationLinks& links, const PairResults& res) {
+  return PairGather{nl.offsets, nl.neighbors, nl.mirror, C, links, res, ip.lubrication && ip.lubrication_tangential};
+}
+
+// Pass 1 over all particles.
+inline PairForceStats evaluate_pairs(int n, const PairEvaluator& e) {
   Real max_ov = 0;
   int overflow = 0;
-  Kokkos::parallel_reduce(
-      "coagflow::pair_forces", Kokkos::RangePolicy<ExecSpace>(0, P.n),
-      KOKKOS_LAMBDA(int i, Real& ov_max, int& ovf) {
-        Vec3 Fi, Ti;
-        for (int k = offsets(i); k < offsets(i + 1); ++k) {
-          const int j = nbr(k);
-          const bool i_is_a = i < j;
-          const int a = i_is_a ? i : j, b = i_is_a ? j : i;
-          const Vec3 d(box.wrap_delta(x(b, 0) - x(a, 0)), x(b, 1) - x(a, 1), box.wrap_delta(x(b, 2) - x(a, 2)));
-          const Real u = norm(d);
-          const Real Ra = R(a), Rb = R(b);
-          const Real h = u - Ra - Rb;
-          int slot = cs.find(i, j);
-          if (implicit_lubrication) lub_c(k) = 0;
-          if (slot < 0 && h > reach_gap) continue;
-          const Vec3 n = (Real(1) / u) * d;
-          const Real overlap = -h;
-          // Lever arms of the contact forces: the contact point lies in the
-          // middle of the overlap, arm_a + arm_b = u. Then a rigidly rotating
-          // pair has w_t = 0 exactly (its springs stay relaxed) and the
-          // tangential force with its torques conserves angular momentum
-          // exactly; with arms R_a, R_b both fail by O(overlap/R).
-          const Real arm_a = Ra - Real(0.5) * overlap, arm_b = Rb - Real(0.5) * overlap;
-          const Vec3 va = load3(v, a), vb = load3(v, b), oma = load3(om, a), omb = load3(om, b);
-          const Vec3 w = law::contact_velocity_pair(va, vb, oma, omb, arm_a, arm_b, n);
-          const Real wn = dot(w, n);
-          const Vec3 wt = w - wn * n;
-          const Real Rstar = Ra * Rb / (Ra + Rb);
-          const Real mstar = mass(a) * mass(b) / (mass(a) + mass(b));
-          const Real Rmin = math::min(Ra, Rb);
-          if (overlap / Rmin > ov_max) ov_max = overlap / Rmin;
-
-          // Contact state: JKR hysteresis (form at overlap >= 0, break below
-          // -deltaC), or Hertz contact while overlapping without adhesion.
-          law::JkrScales js{0, 0, 0};
-          if (pp.adhesive) js = law::jkr_scales(pp.surface_energy, Rstar, pp.Estar);
-          bool contact = slot >= 0;
-          if (pp.adhesive) {
-            if (!contact && overlap >= 0) contact = true;
-            else if (contact && overlap < -js.deltaC) contact = false;
-          } else {
-            contact = overlap > 0;
-          }
-          if (contact && slot < 0) {  // new contact: take a free slot, springs start at zero
-            for (int s = 0; s < kMaxContacts && slot < 0; ++s)
-              if (cs.partner(i, s) < 0) slot = s;
-            if (slot < 0) {
-              ovf = 1;
-              contact = false;
-            } else {
-              cs.reset_slot(i, slot, j);
-            }
-          } else if (!contact && slot >= 0) {  // broken: clear the history
-            cs.reset_slot(i, slot, -1);
-            slot = -1;
-          }
-
-          Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
-          Vec3 Ft;      // tangential force on a
-          Vec3 Ma;      // pure moments on a (twisting, rolling); -Ma on b
-          Vec3 Flub;    // tangential lubrication force on a
-          if (contact) {
-            const Real ac = pp.adhesive ? law::jkr_contact_radius(overlap, js) : law::hertz_contact_radius(overlap, Rstar);
-            const Real Fne = pp.adhesive ? law::jkr_force(overlap, js) : law::hertz_force(overlap, Rstar, pp.Estar);
-            Fn += Fne;
-            if (!pp.adhesive && pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
-            const Real etaN = pp.damping ? law::normal_damping_coefficient(pp.restitution, mstar, ac, pp.Estar) : Real(0);
-            Fn += etaN * wn;  // -etaN w_n on a, written as a normal component
-            if (pp.sliding || pp.twisting || pp.rolling) {
-              const law::TangentialCoefficients tc = law::tangential_coefficients(
-                  ac, js.a0, pp.Gstar, etaN, Fne, js.FC, Rstar, pp.friction, pp.rolling_angle);
-              if (pp.sliding) {
-                const law::SlidingResult sr =
-                    law::sliding_force(Vec3(cs.slide(i, slot, 0), cs.slide(i, slot, 1), cs.slide(i, slot, 2)), n, wt,
-                                       tc.kT, tc.etaT, tc.Fcrit, dt_history);
-                Ft += sr.force;
-                for (int c = 0; c < 3; ++c) cs.slide(i, slot, c) = sr.spring[c];
-              }
-              const Vec3 dOm = oma - omb;
-              if (pp.twisting) {
-                const law::TwistResult tr =
-                    law::twisting_moment(cs.twist(i, slot), dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt_history);
-                Ma += tr.moment * n;
-                cs.twist(i, slot) = tr.angle;
-              }
-              if (pp.rolling && tc.kR > 0) {
-                const law::RollResult rr =
-                    law::rolling_moment(Vec3(cs.roll(i, slot, 0), cs.roll(i, slot, 1), cs.roll(i, slot, 2)), n,
-                                        law::tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt_history);
-                Ma += rr.moment;
-                for (int c = 0; c < 3; ++c) cs.roll(i, slot, c) = rr.angle[c];
-              }
-            }
-          } else if (h < pp.dlvo_cutoff_gap) {
-            if (pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
-            if (pp.double_layer_on) Fn += law::edl_force(math::max(h, Real(0)), Rstar, pp.double_layer);
-          }
-
-          if (lub_on && h < lub.eps_out * Rmin) {
-            const Real c = law::lub_normal_pair_coefficient(h, Ra, Rb, lub);
-            if (implicit_lubrication) {
-              lub_c(k) = c;
-              store3(lub_n, k, n);
-            } else {
-              Fn += c * wn;
-            }
-            if (lub_t) {  // PHYSICS.md §5: on w with arms R_a, R_b, torques R_a n x F on a, R_b n x F on b
-              const Vec3 w_lub = law::contact_velocity_pair(va, vb, oma, omb, Ra, Rb, n);
-              Flub = (-law::lub_tangential_pair_coefficient(h, Ra, Rb, lub)) * law::tangential_part(w_lub, n);
-            }
-          }
-
-          const Vec3 Fa = (-Fn) * n + Ft + Flub;
-          const Real sign = i_is_a ? Real(1) : Real(-1);
-          Fi += sign * Fa;
-          // Tangential forces turn both spheres the same way (arm_i n x F_t on i, arm_j n x F_t on j).
-          Ti += (i_is_a ? arm_a : arm_b) * cross(n, Ft) + (i_is_a ? Ra : Rb) * cross(n, Flub) + sign * Ma;
-        }
-        F(i, 0) += Fi.x; F(i, 1) += Fi.y; F(i, 2) += Fi.z;
-        T(i, 0) += Ti.x; T(i, 1) += Ti.y; T(i, 2) += Ti.z;
-      },
-      Kokkos::Max<Real>(max_ov), Kokkos::Max<int>(overflow));
+  Kokkos::parallel_reduce("coagflow::pair_forces", Kokkos::RangePolicy<ExecSpace>(0, n), e, Kokkos::Max<Real>(max_ov),
+                          Kokkos::Max<int>(overflow));
+  PairForceStats stats;
   stats.max_overlap_ratio = math::max(max_ov, Real(0));
   stats.overflow = overflow > 0 ? 1 : 0;  // the Max reducer starts from the lowest int
+  return stats;
+}
+
+// Both passes, adding the pair forces and torques into P.force / P.torque
+// and updating contact histories with step dt_history (0 = evaluate without
+// advancing springs). implicit_lubrication: normal lubrication goes to
+// `links` only. The stepper fuses pass 2 with its other per-particle work;
+// this stand-alone form serves tests and benchmarks.
+inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList& nl, const ContactStore& C,
+                                          const InteractionParams& ip, Real dt_history, bool implicit_lubrication,
+                                          LubricationLinks links, PairResults res = PairResults{}) {
+  links.ensure(nl.total_pairs());  // a no-op when the caller's links are large enough
+  res.ensure(nl.total_pairs());
+  PairForceStats stats =
+      evaluate_pairs(P.n, make_pair_evaluator(P, nl, C, ip, dt_history, implicit_lubrication, links, res));
+  const PairGather gather = make_pair_gather(nl, C, ip, links, res);
+  auto F = P.force;
+  auto T = P.torque;
+  int overflow = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::pair_gather", Kokkos::RangePolicy<ExecSpace>(0, P.n),
+      KOKKOS_LAMBDA(int i, int& ovf) {
+        const PairGather::Sum s = gather(i);
+        F(i, 0) += s.force.x; F(i, 1) += s.force.y; F(i, 2) += s.force.z;
+        T(i, 0) += s.torque.x; T(i, 1) += s.torque.y; T(i, 2) += s.torque.z;
+        if (s.overflow) ovf = 1;
+      },
+      Kokkos::Max<int>(overflow));
+  if (overflow > 0) stats.overflow = 1;
   return stats;
 }
 

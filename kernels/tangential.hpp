@@ -39,6 +39,7 @@ namespace detail {
 // |a| without squaring tiny SI magnitudes: moments of ~1e-21 N m square to
 // below FLT_MIN, which would make the caps inexact in a float build.
 KOKKOS_INLINE_FUNCTION Real scaled_norm(Vec3 a) {
+  if (sizeof(Real) == 8) return norm(a);  // double: ~1e-42 squares fine (DBL_MIN ~ 2e-308)
   const Real s = math::max(math::fabs(a.x), math::max(math::fabs(a.y), math::fabs(a.z)));
   if (!(s > Real(0))) return s;
   return s * norm((Real(1) / s) * a);

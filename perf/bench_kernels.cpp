@@ -48,11 +48,13 @@ void BM_PairForces(benchmark::State& state, Layout layout, PairVariant variant) 
   const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   const NeighborList& nl = sys->stepper->neighbors();
   LubricationLinks links;
-  links.ensure(int(nl.neighbors.extent(0)));
+  links.ensure(nl.total_pairs());
+  PairResults results;  // kept across calls, as the stepper keeps it
+  results.ensure(nl.total_pairs());
   const Real dt = sys->scene.time.dt;
   PairForceStats ps;
   for (auto _ : state) {
-    ps = compute_pair_forces(sys->P, nl, sys->C, sys->ip, dt, true, links);
+    ps = compute_pair_forces(sys->P, nl, sys->C, sys->ip, dt, true, links, results);
     Kokkos::fence();
   }
   int contacts = 0;
@@ -105,7 +107,7 @@ void BM_ImplicitSolve(benchmark::State& state, Layout layout) {
   const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   const NeighborList& nl = sys->stepper->neighbors();
   LubricationLinks links;
-  links.ensure(int(nl.neighbors.extent(0)));
+  links.ensure(nl.total_pairs());
   WallLubrication wl;
   wl.ensure(n);
   const Real dt = sys->scene.time.dt;

@@ -13,6 +13,12 @@ Errors are against the run `ref` over the tGphi range both runs cover:
 `ref_seed2` (same settings, another seed) gives the chaotic seed-to-seed spread
 that any variant is judged against: the trajectories diverge, so errors below
 that spread are not distinguishable from noise.
+Precision runs (`float*`, from FLOAT_EXE) are also compared with their double
+twin at the same knobs (float vs base, float_2e-10 vs dt_2e-10, float_ref vs
+ref, float_fast vs preset_fast, float_two_way vs two_way), which isolates the
+rounding error; `tol_float_floor` is double at the implicit tolerance that a
+float build raises 1e-10 to (16 float epsilons), so float vs tol_float_floor
+leaves only the rounding.
 """
 import csv, json, math, sys, os
 
@@ -132,7 +138,8 @@ try:
             ax.annotate("ref (dt 5e-11)", (cost, 0.3), rotation=90, fontsize=7, color="grey")
             continue
         err = max(x for x in (e["rg_s"], e["np_s"], e["tc"] if e["tc"] is not None else 0.0) if not math.isnan(x))
-        ax.scatter(cost, max(err, 1e-4), color="C3" if name == "ref_seed2" else ("C2" if name.startswith("preset") else "C0"))
+        ax.scatter(cost, max(err, 1e-4), color="C3" if name == "ref_seed2" else ("C2" if name.startswith("preset") else
+                                                                                 ("C1" if name.startswith("float") else "C0")))
         ax.annotate(name, (cost, max(err, 1e-4)), fontsize=7, xytext=(3, 3), textcoords="offset points")
     s_err = max(x for x in (spread["rg_s"], spread["np_s"], spread["tc"] or 0.0) if not math.isnan(x))
     ax.axhline(s_err, color="C3", ls="--", lw=1, label=f"seed-to-seed spread ({100 * s_err:.0f}%)")
@@ -163,3 +170,17 @@ if "two_way" in data:
                    f"⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, steady ⟨R_g⟩ {pct(e['rg_s'])}, "
                    f"steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
             print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
+
+# Precision: each float run against its double twin (same knobs, same seed).
+# tol_float_floor: double at the implicit tolerance a float build is raised to.
+TWINS = [("float", "base"), ("float", "tol_float_floor"), ("tol_float_floor", "base"),
+         ("float_2e-10", "dt_2e-10"), ("float_ref", "ref"), ("float_fast", "preset_fast"),
+         ("float_two_way", "two_way")]
+for fl, dbl in TWINS:
+    if fl not in data or dbl not in data:
+        continue
+    e = errors(data[fl], data[dbl])
+    msg = (f"{fl} vs {dbl}: cost {c[fl]:.2f} vs {c[dbl]:.2f} CPU s/µs (cost ratio {dbl}/{fl} = {c[dbl] / c[fl]:.2f}); "
+           f"⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, steady ⟨R_g⟩ {pct(e['rg_s'])}, "
+           f"steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}, range tGφ 0–{e['t_max']:.2f}, status {data[fl]['status']}")
+    print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")

@@ -4,7 +4,14 @@
 # writes the error table and the Pareto plot.
 #   perf/speed_accuracy.sh [OUTDIR]        (default runs/speed_accuracy)
 # Env: COAGFLOW (binary, default build/lead/coagflow), END (end_tGphi, default 1.0),
-#      EXPLICIT_END (end_tGphi of the explicit-integrator run, default 0.3).
+#      EXPLICIT_END (end_tGphi of the explicit-integrator run, default 0.3),
+#      FLOAT_EXE (a COAGFLOW_SINGLE_PRECISION=ON build, e.g. build/float/coagflow:
+#        adds the precision variants float, float_2e-10, float_ref, float_fast,
+#        float_two_way, and tol_float_floor (double at the float build's tolerance);
+#        build it from the same sources as COAGFLOW so only the precision differs),
+#      ONLY (space-separated run names: run just these, e.g.
+#        ONLY="ref ref_seed2 base float float_2e-10"; ref and ref_seed2 are
+#        always needed by the table).
 # Cost is CPU time (user+sys) on ONE OpenMP thread, so a busy second core
 # does not distort it.
 set -euo pipefail
@@ -41,9 +48,12 @@ progress = false
 TOML
 
 : > "$OUT/runs.tsv"
-# run NAME KNOB-DESCRIPTION --set ... : one run, CPU time appended to runs.tsv
+# run NAME KNOB-DESCRIPTION --set ... : one run, CPU time appended to runs.tsv.
+# RUN_EXE=path run ... uses another executable (the precision variants).
 run() {
   local name=$1 knob=$2; shift 2
+  local exe=${RUN_EXE:-$BIN}
+  if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then return 0; fi
   local sets=() s
   for s in "$@"; do sets+=(--set "$s"); done
   local t0 cpu
@@ -52,9 +62,9 @@ run() {
     echo "== $name (kept)"; cpu=$(cat "$OUT/$name/cpu_s")
   else
     echo "== $name: $*"
-    "$BIN" check "$SCENE" "${sets[@]}" > /dev/null
+    "$exe" check "$SCENE" "${sets[@]}" > /dev/null
     /usr/bin/time -f "%U %S" -o "$OUT/$name.time" \
-      "$BIN" run "$SCENE" -o "$OUT/$name" --force "${sets[@]}" > "$OUT/$name.log" 2>&1 || true
+      "$exe" run "$SCENE" -o "$OUT/$name" --force "${sets[@]}" > "$OUT/$name.log" 2>&1 || true
     cpu=$(awk '{print $1+$2}' "$OUT/$name.time"); echo "$cpu" > "$OUT/$name/cpu_s"
   fi
   printf '%s\t%s\t%s\t%s\n' "$name" "$knob" "$cpu" "$*" >> "$OUT/runs.tsv"
@@ -82,4 +92,17 @@ run two_way_fs200   "two-way, fluid_steps_per_shear_time=200" flow.coupling=two-
 FAST="time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-6"
 run preset_fast         "preset fast (one-way)"  $FAST
 run preset_fast_two_way "fast knobs with two-way coupling" $FAST flow.coupling=two-way
+# Precision: the same knobs with a single-precision build (Real = float for the
+# particle and fluid state; positions absolute). Mixed precision (positions in
+# double or relative coordinates, forces in float) is not implemented.
+# A float build raises the implicit tolerance to 16 float epsilons (1.9e-6), so
+# tol_float_floor (double at that tolerance) separates that from rounding.
+if [ -n "${FLOAT_EXE:-}" ]; then
+  run tol_float_floor "double, implicit_tolerance=1.9e-6 (float's floor)" time.implicit_tolerance=1.9e-6
+  RUN_EXE=$FLOAT_EXE run float       "precision float (dt=1e-10)"
+  RUN_EXE=$FLOAT_EXE run float_2e-10 "precision float, dt=2e-10"   time.dt=2e-10
+  RUN_EXE=$FLOAT_EXE run float_ref   "precision float, dt=5e-11"   time.dt=5e-11
+  RUN_EXE=$FLOAT_EXE run float_fast  "precision float + preset fast knobs" $FAST
+  RUN_EXE=$FLOAT_EXE run float_two_way "precision float, two-way coupling" flow.coupling=two-way
+fi
 /usr/bin/python3 perf/speed_accuracy.py "$OUT"

@@ -5,8 +5,9 @@
 
 RUNS is the folder `examples/paper/run_cpu.sh` writes (default paper_cpu.run):
 one sub-folder per sweep (shear_rate, surface_energy, particle_size, viscosity,
-volume_fraction, surface_potential, fouling, wall_energy), each holding one run
-folder per point. Everything is read from the run folders themselves
+volume_fraction, surface_potential, strong_potential, paper_conditions, fouling,
+wall_energy),
+each holding one run folder per point. Everything is read from the run folders themselves
 (scene.toml + timeseries.csv + snapshots.h5), so unfinished runs are plotted
 up to where they are. A missing sweep only drops its figure.
 Also writes RUNS/numbers.json with every plotted number (for docs/VALIDATION.md).
@@ -25,7 +26,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-ETA_REF_G = 2e6  # G of the CPU-sized phi and gamma_w sweeps (fig05, fig11)
+PHI_REF_G = 8e5  # G of the CPU-sized phi sweep (fig05)
+PSI_REF_G = 2e5  # G of the CPU-sized psi kinetics (fig06)
 STEADY_FRACTION = 0.3  # last 30 % of the run time, as summary.json's default window
 
 
@@ -205,7 +207,7 @@ def fig04(sr, ps, out, numbers):
 
 def fig05(visc, vf, out, numbers):
     """Steady eta_r against phi at one G."""
-    runs = [r for r in visc if r["G"] == ETA_REF_G] + vf
+    runs = [r for r in visc if r["G"] == PHI_REF_G] + vf
     if len(runs) < 2:
         return
     runs.sort(key=lambda r: r["phi"])
@@ -213,7 +215,7 @@ def fig05(visc, vf, out, numbers):
     numbers["eta_r_vs_phi"] = [{"phi": r["phi"], "G": r["G"], "mean": m, "std": s} for r, (m, s) in zip(runs, vals)]
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ax.errorbar([r["phi"] for r in runs], [v[0] for v in vals], yerr=[v[1] for v in vals], marker="o", capsize=3,
-                label=f"simulation, G = {ETA_REF_G:g} s$^{{-1}}$")
+                label=f"simulation, G = {PHI_REF_G:g} s$^{{-1}}$")
     phis = np.linspace(0, max(r["phi"] for r in runs) * 1.05, 50)
     ax.plot(phis, 1 + 2.5 * phis, "k--", lw=1, label="Einstein 1 + 2.5 φ")
     ax.set_xlabel("φ")
@@ -223,9 +225,9 @@ def fig05(visc, vf, out, numbers):
     save(fig, out, "fig05_eta_vs_phi.png")
 
 
-def fig06(sr, sp, out, numbers):
-    """Kinetics for several psi at G = 1e6."""
-    runs = [r for r in sr if r["G"] == 1e6] + sp
+def fig06(sr, sp, strong, out, numbers):
+    """Kinetics for several psi at one G (PSI_REF_G)."""
+    runs = [r for r in sr + sp + strong if r["G"] == PSI_REF_G]
     if len(runs) < 2:
         return
     runs.sort(key=lambda r: r["psi"])
@@ -234,18 +236,22 @@ def fig06(sr, sp, out, numbers):
         lab = f"ψ = {r['psi'] * 1e3:g} mV"
         ax[0].plot(r["ts"]["tGphi"], r["ts"]["Rg_z"] / r["Rp"], label=lab)
         ax[1].plot(r["ts"]["tGphi"], r["ts"]["n_p"] / r["N"], label=lab)
+        m, s_ = steady(r, "Rg_z")
+        mp, sp_ = steady(r, "n_p")
         numbers.setdefault("psi_kinetics", []).append({
             "psi_mV": r["psi"] * 1e3, "G": r["G"],
             "tGphi_c_N100": first_time(r, "n_p", r["N"] / 100), "tGphi_c_N30": first_time(r, "n_p", r["N"] / 30),
-            "tGphi_c_N10": first_time(r, "n_p", r["N"] / 10),
+            "tGphi_c_N10": first_time(r, "n_p", r["N"] / 10), "tGphi_c_N3": first_time(r, "n_p", r["N"] / 3),
             "n_p_end": float(r["ts"]["n_p"][-1]), "Rg_over_Rp_end": float(r["ts"]["Rg_z"][-1] / r["Rp"]),
+            "steady_Rg_over_Rp": m / r["Rp"], "steady_Rg_over_Rp_std": s_ / r["Rp"],
+            "steady_n_p": mp, "steady_n_p_std": sp_,
             "end_tGphi": float(r["ts"]["tGphi"][-1])})
     ax[0].set_ylabel("⟨R_g⟩ / R_p")
     ax[1].set_ylabel("n_p / N (particles in clusters)")
     for a in ax:
         a.set_xlabel("t G φ")
         a.legend(fontsize=8)
-    ax[0].set_title("(a) G = 1e6 s$^{-1}$, one-way")
+    ax[0].set_title(f"(a) {label_G(PSI_REF_G)}, one-way, κ$^{{-1}}$ = 10 nm")
     ax[1].set_title("(b) coagulation kinetics")
     save(fig, out, "fig06_kinetics_vs_psi.png")
 
@@ -276,18 +282,39 @@ def tc_plot(ax, runs, key, style, tag, numbers_key, numbers):
     numbers[numbers_key] = out
 
 
-def fig07_10(sr, fo, out, numbers):
-    """t_c against G, log-log, fitted slopes (Fig. 7d, psi = 0) and t_c, t_f with the adhesive wall (Fig. 10)."""
+def fig07_10(sr, sp, ps, pc, fo, out, numbers):
+    """t_c against G, log-log, fitted slopes (Fig. 7d: psi = 0 and psi > 0 at Rp = 125 nm, and psi = 0 at the
+    paper's Rp = 400 nm, gamma = 0.3 mJ m-2) and t_c, t_f with the adhesive wall (Fig. 10)."""
     if sr:
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        tc_plot(ax, sr, "n_p", "o-", "t_c", "t_c_vs_G_psi0", numbers)
-        g = np.array([min(r["G"] for r in sr), max(r["G"] for r in sr)])
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("G [s$^{-1}$]")
-        ax.set_ylabel("t_c [s]")
-        ax.set_title("Fig. 7d analogue: ψ = 0, repulsive walls")
-        ax.legend(fontsize=7)
+        panels = [(sr, "R_p = 125 nm, γ = 0.1, ψ = 0", "t_c_vs_G_psi0")]
+        if sp:
+            psi = sp[0]["psi"]
+            panels.append((sp, f"R_p = 125 nm, γ = 0.1, ψ = {psi * 1e3:g} mV", f"t_c_vs_G_psi{psi * 1e3:g}mV"))
+        if ps:
+            panels.append((ps, f"R_p = {ps[0]['Rp'] * 1e9:.0f} nm, γ = {ps[0]['gamma'] * 1e3:g}, ψ = 0",
+                           "t_c_vs_G_psi0_Rp400"))
+        if pc:
+            panels.append((pc, f"R_p = {pc[0]['Rp'] * 1e9:.0f} nm, γ = {pc[0]['gamma'] * 1e3:g}, ψ = 0",
+                           "t_c_vs_G_psi0_paper_conditions"))
+        ncol = 2 if len(panels) > 2 else len(panels)
+        nrow = (len(panels) + ncol - 1) // ncol
+        fig, axes = plt.subplots(nrow, ncol, figsize=(6 * ncol, 4.5 * nrow), sharey=True, squeeze=False)
+        for ax in axes.flat[len(panels):]:
+            ax.set_visible(False)
+        for ax, (runs, title, key) in zip(axes.flat, panels):
+            tc_plot(ax, runs, "n_p", "o-", "t_c", key, numbers)
+            # guide: the paper's t_c ~ 1/G through the first N/100 point
+            first = numbers[key]["N/100"]["points"]
+            if first:
+                g = np.array([first[0]["G"], max(r["G"] for r in runs)])
+                ax.plot(g, first[0]["t_s"] * first[0]["G"] / g, "k--", lw=0.8, label="slope −1 (guide)")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("G [s$^{-1}$]")
+            ax.set_title(f"Fig. 7d analogue: {title}", fontsize=10)
+            ax.legend(fontsize=7)
+        for row in axes:
+            row[0].set_ylabel("t_c [s]")
         save(fig, out, "fig07d_tc_vs_G.png")
     if fo:
         fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -357,40 +384,58 @@ def fig09(fo, out, numbers):
     ax[0].set_ylabel("particles")
     ax[0].set_title("(a) in clusters (green) and on the wall (red)")
     ax[0].legend(fontsize=7)
-    tab = [{"G": r["G"], "max_n_w": float(np.nanmax(r["ts"]["n_w"])), "max_n_w_over_N": float(np.nanmax(r["ts"]["n_w"]) / r["N"]),
-            "n_w_end": float(r["ts"]["n_w"][-1]), "n_p_end": float(r["ts"]["n_p"][-1]),
-            "end_tGphi": float(r["ts"]["tGphi"][-1]), "finished": r["finished"]} for r in runs]
+    tab = []
+    for r in runs:
+        m, s_ = steady(r, "n_w")
+        wc = r["ts"].get("wall_contacts")
+        tab.append({"G": r["G"], "max_n_w": float(np.nanmax(r["ts"]["n_w"])),
+                    "max_n_w_over_N": float(np.nanmax(r["ts"]["n_w"]) / r["N"]),
+                    "steady_n_w": m, "steady_n_w_std": s_,
+                    "n_w_end": float(r["ts"]["n_w"][-1]), "n_p_end": float(r["ts"]["n_p"][-1]),
+                    "max_wall_contacts": float(np.nanmax(wc)) if wc is not None else None,
+                    "tGphi_first_n_w": first_time(r, "n_w", 1),
+                    "end_tGphi": float(r["ts"]["tGphi"][-1]), "finished": r["finished"]})
     numbers["wall_attachment_vs_G"] = tab
-    ax[1].plot([t["G"] for t in tab], [t["max_n_w_over_N"] for t in tab], "ro-", label=f"φ = {runs[0]['phi']:g}")
+    G = [t["G"] for t in tab]
+    ax[1].plot(G, [t["max_n_w_over_N"] for t in tab], "ro-", label=f"max n_w / N, φ = {runs[0]['phi']:g}")
+    ax[1].errorbar(G, [t["steady_n_w"] / runs[0]["N"] for t in tab], yerr=[t["steady_n_w_std"] / runs[0]["N"] for t in tab],
+                   fmt="s--", color="darkred", capsize=3, label="mean n_w / N, last 30 %")
     ax[1].set_xscale("log")
     ax[1].set_xlabel("G [s$^{-1}$]")
-    ax[1].set_ylabel("max n_w / N")
-    ax[1].set_title("(b) wall attachment")
+    ax[1].set_ylabel("n_w / N")
+    ax[1].set_title(f"(b) wall attachment by t G φ = {runs[0]['end_tGphi']:g}")
     ax[1].legend(fontsize=8)
     save(fig, out, "fig09_fouling.png")
 
 
 def fig11(visc, we, out, numbers):
-    """eta_r for several gamma_w and a repulsive wall, at one G."""
-    rep = [r for r in visc if r["G"] == ETA_REF_G]
-    if not we and not rep:
+    """Steady eta_r against G for several gamma_w (adhesive lower wall) and a repulsive wall."""
+    if not we and not visc:
         return
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = plt.subplots(figsize=(6, 4.5))
     tab = []
-    for r in sorted(we, key=lambda r: r["gamma_w"]):
-        m, s = steady(r, "eta_r_window")
-        tab.append({"wall": "adhesive", "gamma_w": r["gamma_w"], "mean": m, "std": s})
-        ax.errorbar([r["gamma_w"] * 1e3], [m], yerr=[s], fmt="o", capsize=3, color="C0")
-    for r in rep:
-        m, s = steady(r, "eta_r_window")
-        tab.append({"wall": "repulsive", "mean": m, "std": s})
-        ax.axhspan(m - s, m + s, color="0.8", label="repulsive lower wall (±std)")
-        ax.axhline(m, color="0.4")
+    groups = [("repulsive lower wall", None, visc)]
+    for gw in sorted({r["gamma_w"] for r in we}):
+        groups.append((f"adhesive, γ_w = {gw * 1e3:g} mJ m$^{{-2}}$", gw, [r for r in we if r["gamma_w"] == gw]))
+    Gs = sorted({r["G"] for r in we}) if we else None
+    for k, (lab, gw, runs) in enumerate(groups):
+        runs = sorted([r for r in runs if Gs is None or r["G"] in Gs], key=lambda r: r["G"])
+        if not runs:
+            continue
+        vals = [steady(r, "eta_r_window") for r in runs]
+        nw = [steady(r, "n_w")[0] for r in runs]
+        for r, (m, s_), w in zip(runs, vals, nw):
+            tab.append({"wall": "repulsive" if gw is None else "adhesive", "gamma_w": gw, "G": r["G"], "mean": m, "std": s_,
+                        "steady_n_w": w, "max_n_w": float(np.nanmax(r["ts"]["n_w"]))})
+        # small horizontal offsets so the error bars do not hide each other
+        off = 1 + 0.04 * (k - (len(groups) - 1) / 2)
+        ax.errorbar([r["G"] * off for r in runs], [v[0] for v in vals], yerr=[v[1] for v in vals],
+                    marker="os^vD"[k % 5], capsize=3, label=lab)
     numbers["eta_r_vs_gamma_w"] = tab
     ax.set_xscale("log")
-    ax.set_xlabel("γ_w [mJ m$^{-2}$]")
+    ax.set_xlabel("G [s$^{-1}$]")
     ax.set_ylabel("steady η_r")
-    ax.set_title(f"Fig. 11 analogue: G = {ETA_REF_G:g} s$^{{-1}}$, two-way")
+    ax.set_title("Fig. 11 analogue: two-way, φ = 0.09")
     ax.legend(fontsize=8)
     save(fig, out, "fig11_eta_vs_gamma_w.png")
 
@@ -403,14 +448,15 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     s = {name: read_sweep(a.runs, name) for name in (
         "shear_rate", "surface_energy", "particle_size", "viscosity", "volume_fraction",
-        "surface_potential", "fouling", "wall_energy")}
+        "surface_potential", "strong_potential", "paper_conditions", "fouling", "wall_energy")}
     numbers = {}
     fig02(s["shear_rate"], s["viscosity"], a.out, numbers)
     fig03(s["shear_rate"], s["surface_energy"], s["viscosity"], a.out, numbers)
     fig04(s["shear_rate"], s["particle_size"], a.out, numbers)
     fig05(s["viscosity"], s["volume_fraction"], a.out, numbers)
-    fig06(s["shear_rate"], s["surface_potential"], a.out, numbers)
-    fig07_10(s["shear_rate"], s["fouling"], a.out, numbers)
+    fig06(s["shear_rate"], s["surface_potential"], s["strong_potential"], a.out, numbers)
+    fig07_10(s["shear_rate"], s["surface_potential"], s["particle_size"], s["paper_conditions"], s["fouling"], a.out,
+             numbers)
     fig08(s["fouling"], a.out, numbers)
     fig09(s["fouling"], a.out, numbers)
     fig11(s["viscosity"], s["wall_energy"], a.out, numbers)

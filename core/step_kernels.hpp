@@ -1,0 +1,169 @@
+#pragma once
+// The per-particle kernels of a time step, fused so that a step runs three
+// or four parallel regions instead of ten (each region costs a fork/join,
+// and at N ~ 1e3-1e4 the work of one is only a few tens of microseconds):
+//  - ForceAssembly: external force + explicit drag + the pair gather (pass 2
+//    of kernels/pair_forces.hpp) + the wall laws, stored into P.force and
+//    P.torque; optionally the closing half kick of velocity Verlet and the
+//    stability guard on the new state;
+//  - KickDrift: the opening half kick and the drift of velocity Verlet;
+//  - Drift: the position update of the implicit integrator and the guard.
+// KickDrift and Drift also ask the neighbour list whether the particle has
+// moved far enough to need a rebuild.
+// Each reduces into one StepSummary (a functor-defined reduction, so a
+// single pass produces all the scalars the step needs).
+#include "core/math.hpp"
+#include "core/neighbor_list.hpp"
+#include "core/particles.hpp"
+#include "core/vec3.hpp"
+#include "kernels/drag.hpp"
+#include "kernels/drag_forces.hpp"
+#include "kernels/pair_forces.hpp"
+#include "kernels/wall_forces.hpp"
+
+namespace coagflow {
+
+// Guard codes, in priority order; kGuardOk means the particle is sane.
+inline constexpr int kGuardNotFinite = 1, kGuardThroughWall = 2, kGuardTooFast = 3, kGuardOk = 1000;
+
+KOKKOS_INLINE_FUNCTION int guard_code(const Vec3& x, const Vec3& v, const Vec3& om, Real L, Real vmax) {
+  // One test for all nine: a NaN or an Inf in any term makes the sum NaN or
+  // Inf (Inf - Inf is NaN), and finite SI values here are far from overflow.
+  const Real sum = x.x + x.y + x.z + v.x + v.y + v.z + om.x + om.y + om.z;
+  if (!math::isfinite(sum)) return kGuardNotFinite;
+  if (x.y < 0 || x.y > L) return kGuardThroughWall;
+  if (norm2(v) > vmax * vmax) return kGuardTooFast;
+  return kGuardOk;
+}
+
+struct StepSummary {
+  Real max_penetration = 0;  // largest wall overlap / R
+  Real upper_force_x = 0;    // x-force of the upper wall on the particles (sum)
+  int wall_contacts = 0;
+  Real max_rate = 0;         // explicit damping rate bound (1/s) and its particle
+  int rate_particle = -1;
+  int guard = kGuardOk;      // lowest guard code and its particle
+  int guard_particle = -1;
+  int overflow = 0;          // some particle ran out of contact slots
+  int moved = 0;             // some particle needs a neighbour rebuild
+
+  KOKKOS_INLINE_FUNCTION void merge(const StepSummary& o) {
+    if (o.max_penetration > max_penetration) max_penetration = o.max_penetration;
+    upper_force_x += o.upper_force_x;
+    wall_contacts += o.wall_contacts;
+    if (o.max_rate > max_rate) { max_rate = o.max_rate; rate_particle = o.rate_particle; }
+    if (o.guard < guard) { guard = o.guard; guard_particle = o.guard_particle; }
+    if (o.overflow > overflow) overflow = o.overflow;
+    if (o.moved > moved) moved = o.moved;
+  }
+};
+
+// The join/init that Kokkos needs for a functor-defined reduction into a
+// StepSummary. Only the volatile join: Kokkos 3.4 finds it by
+// decltype(&F::join), which an overload set would silently defeat (it then
+// falls back to operator+=).
+#define COAGFLOW_STEP_SUMMARY_REDUCTION                                                              \
+  using value_type = StepSummary;                                                                    \
+  KOKKOS_INLINE_FUNCTION void init(StepSummary& s) const { s = StepSummary(); }                      \
+  KOKKOS_INLINE_FUNCTION void join(volatile StepSummary& dst, const volatile StepSummary& src) const { \
+    StepSummary d = const_cast<const StepSummary&>(const_cast<StepSummary&>(dst));                   \
+    d.merge(const_cast<const StepSummary&>(src));                                                    \
+    const_cast<StepSummary&>(dst) = d;                                                                \
+  }
+
+struct ForceAssembly {
+  COAGFLOW_STEP_SUMMARY_REDUCTION
+  VecView x, v, om, F, T, ext;
+  RealView R, inv_mass, inv_inertia;  // 1/m, 1/I: no divisions per step
+  bool has_ext = false;
+  bool explicit_drag = false;  // drag and fluid torque here (else in the implicit solve)
+  Real viscosity = 0;
+  FlowAtParticles flow;
+  PairGather pairs;
+  WallEvaluator wall;
+  bool rate_bound = false;     // compute the explicit damping rate bound
+  bool kick = false;           // close the velocity-Verlet step: v += dt/2 F/m, then guard
+  Real dt = 0, L = 0, vmax = 0;
+
+  KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
+    Vec3 f = has_ext ? load3(ext, i) : Vec3();
+    Vec3 t;
+    Vec3 vi = load3(v, i), wi = load3(om, i);
+    if (explicit_drag) {
+      f += law::stokes_drag(viscosity, R(i), flow.velocity(i, x(i, 1)), vi);
+      t += law::fluid_torque(viscosity, R(i), flow.vort(i), wi);
+    }
+    const PairGather::Sum ps = pairs(i);
+    f += ps.force;
+    t += ps.torque;
+    if (ps.overflow) s.overflow = 1;
+    const WallEvaluator::Sum ws = wall(i);
+    f += ws.force;
+    t += ws.torque;
+    if (ws.penetration_ratio > s.max_penetration) s.max_penetration = ws.penetration_ratio;
+    s.upper_force_x += ws.upper_force_x;
+    if (ws.contact) s.wall_contacts += 1;
+    store3(F, i, f);
+    store3(T, i, t);
+    if (rate_bound) {
+      // Gershgorin bound of row i of M^-1 C, (c_d + c_w + 2 sum_j c_ij)/m_i:
+      // at least every damping rate the row takes part in. An explicit update
+      // of the damping is stable when dt * max_i bound_i < 2; the bound is
+      // exact for an isolated pair (c/m*) and a particle at a wall (c_w/m),
+      // and at most ~30% high for a compact cluster.
+      const Real drag = explicit_drag ? law::stokes_drag_coefficient(viscosity, R(i)) : Real(0);
+      const Real rate = (drag + ws.lubrication + Real(2) * ps.link_coefficients) * inv_mass(i);
+      if (rate > s.max_rate) { s.max_rate = rate; s.rate_particle = i; }
+    }
+    if (kick) {
+      vi += (Real(0.5) * dt * inv_mass(i)) * f;
+      wi += (Real(0.5) * dt * inv_inertia(i)) * t;
+      store3(v, i, vi);
+      store3(om, i, wi);
+      const int g = guard_code(load3(x, i), vi, wi, L, vmax);
+      if (g < s.guard) { s.guard = g; s.guard_particle = i; }
+    }
+  }
+};
+
+struct KickDrift {
+  COAGFLOW_STEP_SUMMARY_REDUCTION
+  VecView x, v, om, F, T;
+  RealView inv_mass, inv_inertia;
+  Box box;
+  Real dt = 0;
+  NeighborList::DisplacementCheck moved;
+
+  KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
+    const Real hm = Real(0.5) * dt * inv_mass(i), hI = Real(0.5) * dt * inv_inertia(i);
+    for (int d = 0; d < 3; ++d) {
+      v(i, d) += hm * F(i, d);
+      om(i, d) += hI * T(i, d);
+    }
+    const Real px = box.wrap_position(x(i, 0) + dt * v(i, 0)), py = x(i, 1) + dt * v(i, 1),
+               pz = box.wrap_position(x(i, 2) + dt * v(i, 2));
+    x(i, 0) = px; x(i, 1) = py; x(i, 2) = pz;
+    if (moved.moved_too_far(i, px, py, pz)) s.moved = 1;
+  }
+};
+
+struct Drift {
+  COAGFLOW_STEP_SUMMARY_REDUCTION
+  VecView x, v, om;
+  Box box;
+  Real dt = 0, L = 0, vmax = 0;
+  NeighborList::DisplacementCheck moved;
+
+  KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
+    const Vec3 vi = load3(v, i);
+    const Vec3 p(box.wrap_position(x(i, 0) + dt * vi.x), x(i, 1) + dt * vi.y, box.wrap_position(x(i, 2) + dt * vi.z));
+    store3(x, i, p);
+    if (moved.moved_too_far(i, p.x, p.y, p.z)) s.moved = 1;
+    const int g = guard_code(p, vi, load3(om, i), L, vmax);
+    if (g < s.guard) { s.guard = g; s.guard_particle = i; }
+  }
+};
+
+#undef COAGFLOW_STEP_SUMMARY_REDUCTION
+
+}  // namespace coagflow
