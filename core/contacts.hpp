@@ -49,8 +49,10 @@ struct ContactStore {
     twist(i, s) = 0;
   }
 
-  // Slot of partner j in i's table, or -1.
-  KOKKOS_INLINE_FUNCTION int find(int i, int j) const {
+  // Slot of partner j in i's table (j = -1: the first free slot), or -1.
+  // (An early-exit scan: measured faster than a branch-free one in the
+  // contact-rich block, where a contact's slot is usually among the first.)
+  KOKKOS_FORCEINLINE_FUNCTION int find(int i, int j) const {
     for (int s = 0; s < kMaxContacts; ++s)
       if (partner(i, s) == j) return s;
     return -1;

@@ -11,22 +11,29 @@ KOKKOS_INLINE_FUNCTION double sqrt(double x) { return ::sqrt(x); }
 KOKKOS_INLINE_FUNCTION float sqrt(float x) { return ::sqrtf(x); }
 namespace detail {
 // Cube root of a positive normal double without a library call: a 5-bit
-// guess from the exponent bits (fdlibm's constant), two Halley steps (error
-// cubed each: 2^-15, 2^-45) and one Newton step (2^-90, so the result is the
-// correctly rounded root or 1 ulp off; tested against std::cbrt). glibc's
-// cbrt goes through frexp/scalbn calls and cost ~20% of a JKR contact.
+// guess from the exponent bits and two Halley steps (error cubed each: about
+// 2^-15, then 2^-45), then fdlibm's last step: chop to 20 bits, rounded up
+// (so t*t is exact and t >= the root), and one Newton step, which leaves an
+// error below 0.667 ulp (tested against cbrtl). glibc's cbrt goes through
+// frexp/scalbn calls and cost ~20% of a JKR contact.
 KOKKOS_INLINE_FUNCTION double cbrt_positive_normal(double x) {
   unsigned long long bits;
   memcpy(&bits, &x, sizeof bits);
-  const unsigned long long hi = (bits >> 32) / 3 + 715094163ULL;
-  double y;
-  const unsigned long long guess = hi << 32;
-  memcpy(&y, &guess, sizeof y);
+  bits = ((bits >> 32) / 3 + 715094163ULL) << 32;
+  double t;
+  memcpy(&t, &bits, sizeof t);
   for (int k = 0; k < 2; ++k) {
-    const double y3 = y * y * y;
-    y *= (y3 + 2 * x) / (2 * y3 + x);
+    const double t3 = t * t * t;
+    t *= (t3 + 2 * x) / (2 * t3 + x);
   }
-  return y - (y * y * y - x) / (3 * y * y);
+  memcpy(&bits, &t, sizeof bits);
+  bits = ((bits >> 32) + 1) << 32;
+  memcpy(&t, &bits, sizeof t);
+  const double s = t * t;  // exact: t has 21 significant bits
+  double r = x / s;
+  const double w = t + t;
+  r = (r - t) / (w + r);
+  return t + t * r;
 }
 }  // namespace detail
 
@@ -34,8 +41,9 @@ KOKKOS_INLINE_FUNCTION double cbrt(double x) {
 #if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
   return ::cbrt(x);  // a fast hardware-assisted routine on GPUs
 #else
-  // Zero, negatives, subnormals, Inf and NaN go to the library.
-  if (x >= 2.2250738585072014e-308 && x <= 1.7976931348623157e308) return detail::cbrt_positive_normal(x);
+  // Zero, negatives, subnormals, Inf, NaN and values whose cube could
+  // overflow in the Halley steps go to the library.
+  if (x >= 2.2250738585072014e-308 && x <= 1e300) return detail::cbrt_positive_normal(x);
   return ::cbrt(x);
 #endif
 }

@@ -24,19 +24,38 @@ class NeighborList {
   // True when some particle has moved more than skin/2 since the last build.
   bool needs_rebuild(const Particles& P) const;
 
-  // The same test for one particle, as a value type for fused kernels (the
-  // stepper's drift kernel asks it while it moves the particle).
+  // The rebuild test of the stepper, which knows the imposed shear: in
+  // simple shear u = G y x every particle drifts by G y t along x, so the
+  // plain test above fires after skin / (2 G L) (every step or two at
+  // N ~ 1e6, where G L is tens of m/s), although neighbours move together.
+  // Split each displacement since the build into the affine part G y0 t x
+  // (y0: height at the build) and the rest d_i. A pair that was not listed
+  // (|s0| >= cutoff + skin) but interacts now (|s| < cutoff) has
+  // |y_i - y_j| < cutoff + 2 d at both times, so its relative displacement
+  // is at most G (cutoff + 2 d) t + 2 d, with d = max_i |d_i|. The list is
+  // therefore complete while G (cutoff + 2 d) t + 2 d <= skin (list_valid).
+  // With G = 0 this is the plain test. Rigorous for any motion: the fluid's
+  // deviation from simple shear is part of d.
   struct DisplacementCheck {
     VecView x_at_build;
     Box box;
-    Real half_skin2 = 0;
-    KOKKOS_INLINE_FUNCTION bool moved_too_far(int i, Real x, Real y, Real z) const {
-      const Real dx = box.wrap_delta(x - x_at_build(i, 0)), dy = y - x_at_build(i, 1),
+    Real affine_shift = 0;  // G t: x-drift per unit height since the build
+    // |d_i|^2 of the particle now at (x, y, z).
+    KOKKOS_INLINE_FUNCTION Real nonaffine2(int i, Real x, Real y, Real z) const {
+      const Real y0 = x_at_build(i, 1);
+      const Real dx = box.wrap_delta(x - x_at_build(i, 0) - affine_shift * y0), dy = y - y0,
                  dz = box.wrap_delta(z - x_at_build(i, 2));
-      return dx * dx + dy * dy + dz * dz > half_skin2;
+      return dx * dx + dy * dy + dz * dz;
     }
   };
-  DisplacementCheck displacement_check() const { return DisplacementCheck{x_at_build_, box, Real(0.25) * skin * skin}; }
+  // shear_rate G, elapsed time t since the last build.
+  DisplacementCheck displacement_check(Real shear_rate, Real elapsed) const {
+    return DisplacementCheck{x_at_build_, box, shear_rate * elapsed};
+  }
+  bool list_valid(Real max_nonaffine, Real shear_rate, Real elapsed) const {
+    const Real d = max_nonaffine;
+    return shear_rate * (cutoff + 2 * d) * elapsed + 2 * d <= skin;
+  }
 
   Kokkos::View<int*, MemSpace> offsets;    // n+1
   Kokkos::View<int*, MemSpace> neighbors;  // offsets(n)

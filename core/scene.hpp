@@ -57,6 +57,7 @@ struct FlowSection {
   double cell_size = 2.5;          // flow.cell_size, grid cell edge / Rp
   double kernel_width = 1.0;       // flow.kernel_width, Gaussian sigma / cell edge [choice]
   double solver_tolerance = 1e-8;  // flow.solver_tolerance, relative CG tolerance
+  std::string viscous_form = "flux";  // flow.viscous_form: "flux" (div(phi_v eta grad u), PHYSICS.md §4 [choice]) or "paper" (phi_v eta lap u, eq. 5)
 };
 
 struct LubricationSection {
@@ -76,7 +77,7 @@ struct TimeSection {
   int implicit_iterations = 50;    // time.implicit_iterations, CG iteration cap of the implicit solve
   double implicit_tolerance = 1e-10;     // time.implicit_tolerance, relative residual
   double skin = 0.1;               // time.skin, neighbour skin in units of Rp
-  int rebuild_every = 0;           // time.rebuild_every; 0 = on displacement > skin/2, N = every N steps
+  int rebuild_every = 0;           // time.rebuild_every; 0 = when the list could miss a pair (shear-aware test), N = every N steps
   double max_overlap = 0.05;       // time.max_overlap, stability guard, units of Rp
   int sort_every = 1000;           // time.sort_every; spatial sort of the particles every N steps, 0 = never
 };

@@ -8,8 +8,9 @@
 //    stability guard on the new state;
 //  - KickDrift: the opening half kick and the drift of velocity Verlet;
 //  - Drift: the position update of the implicit integrator and the guard.
-// KickDrift and Drift also ask the neighbour list whether the particle has
-// moved far enough to need a rebuild.
+// KickDrift and Drift also measure how far the particle has strayed from the
+// affine shear motion since the last neighbour build (the rebuild test,
+// NeighborList::DisplacementCheck).
 // Each reduces into one StepSummary (a functor-defined reduction, so a
 // single pass produces all the scalars the step needs).
 #include "core/math.hpp"
@@ -45,7 +46,7 @@ struct StepSummary {
   int guard = kGuardOk;      // lowest guard code and its particle
   int guard_particle = -1;
   int overflow = 0;          // some particle ran out of contact slots
-  int moved = 0;             // some particle needs a neighbour rebuild
+  Real max_nonaffine2 = 0;   // largest squared non-affine displacement since the list build
 
   KOKKOS_INLINE_FUNCTION void merge(const StepSummary& o) {
     if (o.max_penetration > max_penetration) max_penetration = o.max_penetration;
@@ -54,7 +55,7 @@ struct StepSummary {
     if (o.max_rate > max_rate) { max_rate = o.max_rate; rate_particle = o.rate_particle; }
     if (o.guard < guard) { guard = o.guard; guard_particle = o.guard_particle; }
     if (o.overflow > overflow) overflow = o.overflow;
-    if (o.moved > moved) moved = o.moved;
+    if (o.max_nonaffine2 > max_nonaffine2) max_nonaffine2 = o.max_nonaffine2;
   }
 };
 
@@ -143,7 +144,8 @@ struct KickDrift {
     const Real px = box.wrap_position(x(i, 0) + dt * v(i, 0)), py = x(i, 1) + dt * v(i, 1),
                pz = box.wrap_position(x(i, 2) + dt * v(i, 2));
     x(i, 0) = px; x(i, 1) = py; x(i, 2) = pz;
-    if (moved.moved_too_far(i, px, py, pz)) s.moved = 1;
+    const Real d2 = moved.nonaffine2(i, px, py, pz);
+    if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
   }
 };
 
@@ -158,7 +160,8 @@ struct Drift {
     const Vec3 vi = load3(v, i);
     const Vec3 p(box.wrap_position(x(i, 0) + dt * vi.x), x(i, 1) + dt * vi.y, box.wrap_position(x(i, 2) + dt * vi.z));
     store3(x, i, p);
-    if (moved.moved_too_far(i, p.x, p.y, p.z)) s.moved = 1;
+    const Real d2 = moved.nonaffine2(i, p.x, p.y, p.z);
+    if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
     const int g = guard_code(p, vi, load3(om, i), L, vmax);
     if (g < s.guard) { s.guard = g; s.guard_particle = i; }
   }

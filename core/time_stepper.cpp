@@ -1,5 +1,6 @@
 #include "core/time_stepper.hpp"
 
+#include <limits>
 #include <sstream>
 
 namespace coagflow {
@@ -49,6 +50,7 @@ void TimeStepper::ensure_buffers() {
 
 void TimeStepper::rebuild_neighbors() {
   nl_.build(P_);
+  build_step_ = step_;
   ensure_buffers();
   refresh_inverse_masses();
   moved_ = false;
@@ -107,6 +109,7 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
   const bool rebuild = opt_.rebuild_every > 0 ? (step_ % opt_.rebuild_every == 0) : moved_;
   if (rebuild && step_ > 0) {
     nl_.build(P_);
+    build_step_ = step_;
     ensure_buffers();
   }
   moved_ = false;
@@ -124,7 +127,12 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
                                                   opt_.implicit_iterations);
     st.cg_iterations = r.iterations;
     st.cg_relative_residual = r.relative_residual;
-    if (!r.converged && r.relative_residual > opt_.implicit_fail_residual) {
+    // The solver raises its tolerance to 16 machine epsilons (1.9e-6 in
+    // float); a solve stalled at that floor has converged as far as Real
+    // allows, so the failure threshold is never below ten times it.
+    const Real fail_residual =
+        math::max(opt_.implicit_fail_residual, Real(160) * std::numeric_limits<Real>::epsilon());
+    if (!r.converged && r.relative_residual > fail_residual) {
       std::ostringstream msg;
       msg << "unstable run: the implicit solve stopped after " << r.iterations << " iterations (time.implicit_iterations)"
           << " at relative residual " << r.relative_residual << " at step " << step_
@@ -134,7 +142,7 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     Drift drift;
     drift.x = P_.x; drift.v = P_.v; drift.om = P_.omega;
     drift.box = box; drift.dt = dt; drift.L = ip_.box; drift.vmax = opt_.speed_limit;
-    drift.moved = nl_.displacement_check();
+    drift.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 1 - build_step_) * dt);
     Kokkos::parallel_reduce("coagflow::drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), drift, sum);
   } else {
     // Velocity Verlet: kick with F(t) and drift (one kernel), rebuild the
@@ -147,17 +155,21 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     KickDrift kd;
     kd.x = P_.x; kd.v = P_.v; kd.om = P_.omega; kd.F = P_.force; kd.T = P_.torque;
     kd.inv_mass = inv_mass_; kd.inv_inertia = inv_inertia_; kd.box = box; kd.dt = dt;
-    kd.moved = nl_.displacement_check();
+    kd.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 1 - build_step_) * dt);
     StepSummary drifted;
     Kokkos::parallel_reduce("coagflow::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), kd, drifted);
-    if (drifted.moved && opt_.rebuild_every == 0) {
+    if (opt_.rebuild_every == 0 &&
+        !nl_.list_valid(math::sqrt(drifted.max_nonaffine2), ip_.shear_rate, (step_ + 1 - build_step_) * dt)) {
       nl_.build(P_);
+      build_step_ = step_ + 1;  // built at the positions of t + dt
       ensure_buffers();
     }
     sum = compute_forces(flow, dt, false, true, st);
     have_forces_ = true;
   }
-  moved_ = sum.moved != 0;
+  // Implicit: the drift's positions decide the next step's rebuild.
+  if (opt_.integrator == Integrator::Implicit)
+    moved_ = !nl_.list_valid(math::sqrt(sum.max_nonaffine2), ip_.shear_rate, (step_ + 1 - build_step_) * dt);
   ++step_;
   if (sum.guard != kGuardOk || st.max_overlap_ratio > opt_.max_overlap)
     throw_guard(sum.guard, sum.guard_particle, st.max_overlap_ratio);

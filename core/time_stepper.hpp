@@ -29,7 +29,7 @@ struct StepperOptions {
   Integrator integrator = Integrator::Implicit;
   Real dt = 1e-10;
   Real skin = 0;              // m
-  int rebuild_every = 0;      // 0 = displacement-triggered
+  int rebuild_every = 0;      // 0 = when the list could miss a pair (NeighborList::list_valid)
   Real max_overlap = 0.05;    // guard: overlap / R
   Real speed_limit = 10;      // guard: m/s
   Real implicit_tolerance = 1e-10;  // relative CG residual
@@ -71,7 +71,7 @@ class TimeStepper {
   void check_stability(const StepStats& s) const;
 
   long long steps() const { return step_; }
-  void set_steps(long long s) { step_ = s; }
+  void set_steps(long long s) { step_ = s; build_step_ = s; }
   const NeighborList& neighbors() const { return nl_; }
   NeighborList& neighbors() { return nl_; }
   const StepperOptions& options() const { return opt_; }
@@ -118,7 +118,8 @@ class TimeStepper {
   VecView external_force_;
   long long step_ = 0;
   bool have_forces_ = false;  // velocity Verlet keeps F(t) from the last step
-  bool moved_ = false;        // the last drift moved a particle beyond skin/2
+  bool moved_ = false;        // the last drift left the neighbour list incomplete for the next step
+  long long build_step_ = 0;  // step at whose positions the list was last built
 };
 
 }  // namespace coagflow

@@ -17,6 +17,8 @@ inline fluid::FluidParams fluid_params_for_scene(const Scene& s, double L) {
   fp.kernel_sigma_cells = s.flow.kernel_width;
   fp.viscous_solver.rel_tol = s.flow.solver_tolerance;
   fp.pressure_solver.rel_tol = s.flow.solver_tolerance;
+  // Validated by the scene reader: "flux" or "paper".
+  fp.viscous_form = s.flow.viscous_form == "paper" ? fluid::ViscousForm::Paper : fluid::ViscousForm::Flux;
   return fp;
 }
 

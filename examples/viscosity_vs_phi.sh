@@ -8,7 +8,8 @@
 # The box edge is fixed (L = 3 um = 24 Rp, a 9^3 fluid grid) and N is chosen
 # per phi, so every run has the same viscous diffusion time L^2 rho_f/eta_f = 9 us
 # and the same grid; phi is then derived by coagflow from N and L.
-# Environment overrides: COAGFLOW (binary), PHIS, END_TIME (s), DT (s), G (1/s).
+# Environment overrides: COAGFLOW (binary), PHIS, END_TIME (s), DT (s), G (1/s),
+# VISCOUS_FORM ("flux", the default, or "paper": flow.viscous_form).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -20,6 +21,7 @@ R=125e-9           # particle radius, m
 G="${G:-1e6}"      # shear rate, 1/s: box Re = rho G L^2/eta = 9, particle Re = 0.016
 DT="${DT:-2e-10}"  # particle step, s: the implicit integrator's stable step (coagflow check)
 END_TIME="${END_TIME:-1.5e-5}"   # s: 1.7 L^2/nu, 16 decay times L^2/(pi^2 nu) of the slowest viscous mode
+VISCOUS_FORM="${VISCOUS_FORM:-flux}"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 mkdir -p "$OUT"
 
@@ -30,7 +32,7 @@ common=(
   --set particles.radius=$R --set particles.surface_energy=0
   --set particles.hamaker=0 --set particles.surface_potential=0
   --set walls.lower=repulsive
-  --set flow.shear_rate=$G --set flow.coupling=two-way
+  --set flow.shear_rate=$G --set flow.coupling=two-way --set flow.viscous_form=$VISCOUS_FORM
   --set time.dt=$DT --set time.end_tGphi=0 --set time.end_time=$END_TIME
   --set output.progress=false --set output.steady_window=0.5
   --set output.snapshot_interval_tGphi=1000

@@ -122,8 +122,8 @@ struct StaggeredSampler {
   Real wall_lo = 0, wall_hi = 0;
 
   KOKKOS_INLINE_FUNCTION int rows() const { return rows_on_walls ? g.n + 1 : g.n; }
-  KOKKOS_INLINE_FUNCTION Real at(int i, int j, int k) const { return data((g.wrap(i) * rows() + j) * g.n + g.wrap(k)); }
-  KOKKOS_INLINE_FUNCTION Real row(int j, int i0, Real tx, int k0, Real tz) const {
+  KOKKOS_FORCEINLINE_FUNCTION Real at(int i, int j, int k) const { return data((g.wrap(i) * rows() + j) * g.n + g.wrap(k)); }
+  KOKKOS_FORCEINLINE_FUNCTION Real row(int j, int i0, Real tx, int k0, Real tz) const {
     return (Real(1) - tx) * ((Real(1) - tz) * at(i0, j, k0) + tz * at(i0, j, k0 + 1)) +
            tx * ((Real(1) - tz) * at(i0 + 1, j, k0) + tz * at(i0 + 1, j, k0 + 1));
   }

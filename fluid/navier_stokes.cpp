@@ -58,10 +58,14 @@ struct StepConstants {
   Real rho, eta, wall_speed, dt;
   Vec3 body;
   bool advection;
+  ViscousForm viscous_form;
 };
 
 // Right-hand side of the viscous Helmholtz system of one component:
 // (rho/dt) phi_v^n u^n - rho div(phi_v u u) + f + body - phi_v^{n+1} grad p^n + wall terms.
+// In the paper form the momentum equation is divided by phi_v^{n+1} of the
+// face (so that its operator is the symmetric rho/dt - eta lap): every term
+// but the wall terms of the constant-coefficient stencil is divided.
 void viscous_rhs(int component, const Grid& g, const VelocityField& old_field, const VoidFraction& vf_new,
                  const RealView& p, const VecView& force, const StepConstants& k_, const RealView& rhs) {
   const int size = component == 1 ? g.yfaces() : g.cells();
@@ -71,33 +75,38 @@ void viscous_rhs(int component, const Grid& g, const VelocityField& old_field, c
   const Grid gr = g;
   Kokkos::parallel_for(
       "coagflow::fluid_viscous_rhs", Kokkos::RangePolicy<ExecSpace>(0, size), KOKKOS_LAMBDA(int idx) {
-        const VelocityStencil s = velocity_stencil(component, idx, gr, vfn, c.eta, c.wall_speed);
+        const VelocityStencil s =
+            velocity_stencil(component, idx, gr, viscous_coefficients(vfn, c.viscous_form), c.eta, c.wall_speed);
         if (s.fixed) {
           rhs(idx) = 0;
           return;
         }
         int i, j, k;
-        Real old_momentum, adv, f_face, grad_p;
+        Real old_momentum, adv, f_face, grad_p, phi_face;
         if (component == 1) {
           gr.decode_yface(idx, i, j, k);
           old_momentum = fld.vf.yface(i, j, k) * fld.V(i, j, k);
           adv = c.advection ? fld.advection_v(i, j, k) : Real(0);
           f_face = Real(0.5) * (force(gr.cell(i, j - 1, k), 1) + force(gr.cell(i, j, k), 1));
           grad_p = (p(gr.cell(i, j, k)) - p(gr.cell(i, j - 1, k))) / gr.dx;
+          phi_face = vfn.yface(i, j, k);
         } else if (component == 0) {
           gr.decode_cell(idx, i, j, k);
           old_momentum = fld.vf.xface(i, j, k) * fld.U(i, j, k);
           adv = c.advection ? fld.advection_u(i, j, k) : Real(0);
           f_face = Real(0.5) * (force(gr.cell(i - 1, j, k), 0) + force(gr.cell(i, j, k), 0));
           grad_p = (p(gr.cell(i, j, k)) - p(gr.cell(i - 1, j, k))) / gr.dx;
+          phi_face = vfn.xface(i, j, k);
         } else {
           gr.decode_cell(idx, i, j, k);
           old_momentum = fld.vf.zface(i, j, k) * fld.W(i, j, k);
           adv = c.advection ? fld.advection_w(i, j, k) : Real(0);
           f_face = Real(0.5) * (force(gr.cell(i, j, k - 1), 2) + force(gr.cell(i, j, k), 2));
           grad_p = (p(gr.cell(i, j, k)) - p(gr.cell(i, j, k - 1))) / gr.dx;
+          phi_face = vfn.zface(i, j, k);
         }
-        Real r = c.rho / c.dt * old_momentum - c.rho * adv + f_face + c.body[component] - s.mass * grad_p;
+        const Real row_scale = c.viscous_form == ViscousForm::Paper ? Real(1) / phi_face : Real(1);
+        Real r = row_scale * (c.rho / c.dt * old_momentum - c.rho * adv + f_face + c.body[component] - phi_face * grad_p);
         for (int m = 0; m < 6; ++m)
           if (s.nb[m] < 0) r += s.c[m] * s.wall_value[m];
         rhs(idx) = r;
@@ -106,11 +115,13 @@ void viscous_rhs(int component, const Grid& g, const VelocityField& old_field, c
 
 // Tangential force of the two walls on the fluid (component 0: x from u,
 // 2: z from w), sum of eta phi_v (u_wall - u)/(dx/2) dA, read off the same
-// stencil coefficients the viscous operator uses.
-void wall_forces(int component, const Grid& g, const VoidFraction& vf, const RealView& vel, Real eta,
+// stencil coefficients the viscous operator uses. phi_v = 1 on the plate in
+// both forms (VoidFraction::zedge; the paper form's coefficients are all 1),
+// so both read eta du/dy at the wall, the viscometer of PHYSICS.md §7.
+void wall_forces(int component, const Grid& g, const ViscousCoefficients& vf, const RealView& vel, Real eta,
                  Real wall_speed, double& top, double& bottom) {
   const Grid gr = g;
-  const VoidFraction v = vf;
+  const ViscousCoefficients v = vf;
   const double volume = g.cell_volume();  // c[m] carries eta phi_v / dx^2; times dx^3 = flux * dA
   double t = 0, b = 0;
   Kokkos::parallel_reduce(
@@ -173,13 +184,14 @@ FluidSolver::FluidSolver(FluidParams p) : params_(p), grid_(make_grid(p.L, p.n))
 }
 
 void FluidSolver::update_wall_forces() {
-  const VoidFraction vf{grid_, f_.phi};
+  const ViscousCoefficients vf = viscous_coefficients(VoidFraction{grid_, f_.phi}, params_.viscous_form);
   const Real eta = Real(params_.viscosity), U = Real(params_.wall_speed);
   detail::wall_forces(0, grid_, vf, f_.u, eta, U, top_force_, bottom_force_);
   detail::wall_forces(2, grid_, vf, f_.w, eta, U, top_force_z_, bottom_force_z_);
 }
 
 void FluidSolver::set_linear_profile() {
+  vorticity_stale_ = true;
   const Grid g = grid_;
   const RealView u = f_.u;
   const Real shear = Real(params_.wall_speed / params_.L);
@@ -196,6 +208,7 @@ void FluidSolver::set_linear_profile() {
 }
 
 void FluidSolver::set_rest() {
+  vorticity_stale_ = true;
   Kokkos::deep_copy(f_.u, Real(0));
   Kokkos::deep_copy(f_.v, Real(0));
   Kokkos::deep_copy(f_.w, Real(0));
@@ -220,16 +233,17 @@ void FluidSolver::add_particle_reaction(const Particles& P, const VecView& drag_
 void FluidSolver::set_body_force(Real fx, Real fy, Real fz) { body_force_ = Vec3(fx, fy, fz); }
 
 void FluidSolver::step(double dt) {
+  vorticity_stale_ = true;
   const Grid g = grid_;
   const VoidFraction vf_old{g, f_.phi_prev}, vf_new{g, f_.phi};
   const detail::VelocityField old_field{g, vf_old, f_.u, f_.v, f_.w};
   const detail::StepConstants c{Real(params_.density), Real(params_.viscosity), Real(params_.wall_speed), Real(dt),
-                                body_force_, params_.advection};
+                                body_force_, params_.advection, params_.viscous_form};
   // 1. Explicit parts of all three components from u^n, then the implicit solves.
   for (int comp = 0; comp < 3; ++comp) detail::viscous_rhs(comp, g, old_field, vf_new, f_.p, f_.force, c, rhs_[comp]);
   const RealView vel[3] = {f_.u, f_.v, f_.w};
   for (int comp = 0; comp < 3; ++comp) {
-    ViscousOperator op{g, vf_new, c.eta, Real(params_.density / dt), c.wall_speed, comp, inv_diag_[comp], coef_[comp]};
+    ViscousOperator op{g, viscous_coefficients(vf_new, c.viscous_form), c.eta, Real(params_.density / dt), c.wall_speed, comp, inv_diag_[comp], coef_[comp]};
     op.prepare();
     stats_.viscous[comp] = solve_pcg(op, vel[comp], rhs_[comp], comp == 1 ? ws_yfaces_ : ws_cells_, params_.viscous_solver);
   }
@@ -319,8 +333,11 @@ void FluidSolver::interpolate(const Particles& P, const VecView& u_out, const Ve
   const RealView ox = vort_x_, oy = vort_y_, oz = vort_z_;
   const Real U = Real(params_.wall_speed);
   // Curl on the cell edges; at the walls the tangential velocity jumps to the
-  // wall value over half a cell.
-  Kokkos::parallel_for(
+  // wall value over half a cell. Only when the velocity has changed since
+  // the last call: the particles sample the field every particle step, the
+  // fluid steps only every ~100 of them, and on a 1e6-cell grid the curl
+  // costs as much as the particles.
+  if (vorticity_stale_) Kokkos::parallel_for(
       "coagflow::fluid_vorticity_edges", Kokkos::RangePolicy<ExecSpace>(0, g.yfaces()), KOKKOS_LAMBDA(int idx) {
         int i, j, k;
         g.decode_yface(idx, i, j, k);
@@ -343,6 +360,7 @@ void FluidSolver::interpolate(const Particles& P, const VecView& u_out, const Ve
           oy(c) = (u(c) - u(g.cell(i, j, k - 1))) * inv - (w(c) - w(g.cell(i - 1, j, k))) * inv;
         }
       });
+  vorticity_stale_ = false;
   const StaggeredSampler su = sampler(u, 0), sv = sampler(v, 1), sw = sampler(w, 2);
   const StaggeredSampler sx = sampler(ox, 3), sy = sampler(oy, 4), sz = sampler(oz, 5);
   const VecView x = P.x;
@@ -405,6 +423,7 @@ FluidState FluidSolver::state() const {
 }
 
 void FluidSolver::set_state(const FluidState& s) {
+  vorticity_stale_ = true;
   const size_t nc = size_t(grid_.cells()), ny = size_t(grid_.yfaces());
   if (s.u.size() != nc || s.v.size() != ny || s.w.size() != nc || s.p.size() != nc || s.phi.size() != nc ||
       s.phi_prev.size() != nc)

@@ -2,7 +2,9 @@
 // Volume-averaged Navier-Stokes with two-way coupling (PHYSICS.md §4), on the
 // MAC grid of grid.hpp, in flux form:
 //   d(phi_v rho u)/dt + div(phi_v rho u u) = div(phi_v eta grad u) - phi_v grad p + f
-//   div(phi_v u) = -d phi_v / dt.
+//   div(phi_v u) = -d phi_v / dt,
+// or, with viscous_form = Paper, the paper's phi_v eta lap u for the viscous
+// term (advection stays in flux form; see ViscousForm in operators.hpp).
 // One step: explicit central advection (forward Euler; stable for box
 // Reynolds numbers rho U L / eta below ~200 at dt = 1/(100 G)), backward-Euler
 // viscous Helmholtz solve per component, incremental pressure projection with
@@ -27,6 +29,7 @@ struct FluidParams {
   double kernel_sigma_cells = 1.0;   // [choice] Gaussian sigma for phi', in dx
   double kernel_cutoff_sigmas = 3.0; // [choice] truncation radius, in sigma
   bool advection = true;             // off: Stokes + unsteady term only
+  ViscousForm viscous_form = ViscousForm::Flux;  // flow.viscous_form
   SolverSettings viscous_solver{};   // relative 1e-10 by default
   SolverSettings pressure_solver{};
 };
@@ -101,6 +104,9 @@ class FluidSolver {
   RealView rhs_[3], inv_diag_[3], inv_diag_p_, rhs_p_, dp_;
   StencilView coef_[3], coef_p_;
   RealView vort_x_, vort_y_, vort_z_;
+  // The curl above is out of date: every method that changes the velocity
+  // sets this (interpolate recomputes the curl only then).
+  mutable bool vorticity_stale_ = true;
   CGWorkspace ws_cells_, ws_yfaces_;
 };
 

@@ -1,7 +1,11 @@
 #pragma once
 // The two SPD stencils of the fluid step, matrix-free:
-//  - viscous Helmholtz per velocity component (backward Euler, flux form):
-//      (rho phi_v / dt) u - div(eta phi_v grad u)
+//  - viscous Helmholtz per velocity component (backward Euler), in one of two
+//    forms (ViscousForm):
+//      flux:  (rho phi_v / dt) u - div(eta phi_v grad u)
+//      paper: (rho / dt) u - eta lap u, the paper's phi_v (rho/dt u - eta lap u)
+//             with each row divided by its face phi_v > 0 (the caller divides
+//             the right-hand side): D A is not symmetric, A is;
 //    with no-slip walls half a cell beyond the tangential rows (ghost value
 //    2 u_wall - u) and v = 0 on the wall rows (identity rows);
 //  - variable-coefficient pressure Poisson  -div(phi_v grad p), Neumann at
@@ -13,6 +17,16 @@
 
 namespace coagflow::fluid {
 
+// The viscous term of the momentum equation (scene key flow.viscous_form).
+//  Flux:  div(phi_v eta grad u), PHYSICS.md §4 [choice]: conserves momentum
+//         between the walls; in a steady shear phi_v du/dy is constant, so
+//         a suspension's wall stress is eta G times the harmonic mean of phi_v.
+//  Paper: phi_v eta lap u (the paper's eq. 5): d2u/dy2 = 0 in a steady shear
+//         whatever phi_v(y) is, so the wall stress starts at eta G.
+// Both read the wall stress as eta (u_wall - u)/(dx/2) with phi_v = 1 on
+// the plate (VoidFraction::zedge), so they agree when phi_v = 1.
+enum class ViscousForm { Flux, Paper };
+
 // Row of the viscous operator: out = mass*u + sum_m c[m] (u - u_nb[m]);
 // nb[m] < 0 marks a wall of known value wall_value[m] (moved to the rhs).
 struct VelocityStencil {
@@ -23,8 +37,29 @@ struct VelocityStencil {
   Real wall_value[6];
 };
 
-KOKKOS_INLINE_FUNCTION VelocityStencil velocity_stencil(int component, int idx, const Grid& g, const VoidFraction& vf,
-                                                        Real eta, Real wall_speed) {
+// Coefficients of the viscous stencil: phi_v of the face or edge (flux form)
+// or 1 (paper form, rows divided by phi_v of the face).
+struct ViscousCoefficients {
+  VoidFraction vf;
+  bool uniform = false;
+  KOKKOS_FORCEINLINE_FUNCTION Real cell(int i, int j, int k) const { return uniform ? Real(1) : vf.cell(i, j, k); }
+  KOKKOS_FORCEINLINE_FUNCTION Real xface(int i, int j, int k) const { return uniform ? Real(1) : vf.xface(i, j, k); }
+  KOKKOS_FORCEINLINE_FUNCTION Real yface(int i, int j, int k) const { return uniform ? Real(1) : vf.yface(i, j, k); }
+  KOKKOS_FORCEINLINE_FUNCTION Real zface(int i, int j, int k) const { return uniform ? Real(1) : vf.zface(i, j, k); }
+  KOKKOS_FORCEINLINE_FUNCTION Real xedge(int i, int j, int k) const { return uniform ? Real(1) : vf.xedge(i, j, k); }
+  KOKKOS_FORCEINLINE_FUNCTION Real yedge(int i, int j, int k) const { return uniform ? Real(1) : vf.yedge(i, j, k); }
+  KOKKOS_FORCEINLINE_FUNCTION Real zedge(int i, int j, int k) const { return uniform ? Real(1) : vf.zedge(i, j, k); }
+};
+
+KOKKOS_INLINE_FUNCTION ViscousCoefficients viscous_coefficients(const VoidFraction& vf, ViscousForm form) {
+  ViscousCoefficients c;
+  c.vf = vf;
+  c.uniform = form == ViscousForm::Paper;
+  return c;
+}
+
+KOKKOS_INLINE_FUNCTION VelocityStencil velocity_stencil(int component, int idx, const Grid& g,
+                                                        const ViscousCoefficients& vf, Real eta, Real wall_speed) {
   VelocityStencil s;
   const Real h = eta / (g.dx * g.dx);
   for (int m = 0; m < 6; ++m) s.wall_value[m] = 0;
@@ -79,7 +114,7 @@ using StencilView = Kokkos::View<Real* [7], Kokkos::LayoutRight, MemSpace>;
 // neighbours of Grid::neighbours (0 where the neighbour is a wall).
 struct ViscousOperator {
   Grid g;
-  VoidFraction vf;
+  ViscousCoefficients vf;
   Real eta = 0, rho_over_dt = 0, wall_speed = 0;
   int component = 0;
   RealView inverse_diagonal;

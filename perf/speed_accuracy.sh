@@ -3,7 +3,7 @@
 # and variants that change ONE knob at a time; then perf/speed_accuracy.py
 # writes the error table and the Pareto plot.
 #   perf/speed_accuracy.sh [OUTDIR]        (default runs/speed_accuracy)
-# Env: COAGFLOW (binary, default build/lead/coagflow), END (end_tGphi, default 1.0),
+# Env: COAGFLOW (binary, default build/openmp/coagflow), END (end_tGphi, default 1.0),
 #      EXPLICIT_END (end_tGphi of the explicit-integrator run, default 0.3),
 #      FLOAT_EXE (a COAGFLOW_SINGLE_PRECISION=ON build, e.g. build/float/coagflow:
 #        adds the precision variants float, float_2e-10, float_ref, float_fast,
@@ -16,7 +16,7 @@
 # does not distort it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN=${COAGFLOW:-build/lead/coagflow}
+BIN=${COAGFLOW:-build/openmp/coagflow}
 OUT=${1:-runs/speed_accuracy}
 END=${END:-1.0}
 EXPLICIT_END=${EXPLICIT_END:-0.3}

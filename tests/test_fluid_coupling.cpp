@@ -29,6 +29,14 @@ std::vector<Vec3> awkward_positions(double L, double dx) {
   return pos;
 }
 
+// out(i) = sampler(point i), on the device (a free function: CUDA lambdas
+// may not live in a TEST body, a private member).
+template <class Sampler>
+void sample_on_device(const Sampler& s, const VecView& points, const RealView& out) {
+  Kokkos::parallel_for("test_sample", Kokkos::RangePolicy<ExecSpace>(0, int(points.extent(0))),
+                       KOKKOS_LAMBDA(int i) { out(i) = s(load3(points, i)); });
+}
+
 }  // namespace
 
 TEST(FluidCoupling, GaussianVolumeFractionConservesParticleVolume) {
@@ -129,8 +137,7 @@ TEST(FluidCoupling, StaggeredSamplerIsExactForTrilinearFields) {
   for (size_t i = 0; i < pts.size(); ++i) { hp(i, 0) = pts[i].x; hp(i, 1) = pts[i].y; hp(i, 2) = pts[i].z; }
   VecView dp("dp", pts.size());
   Kokkos::deep_copy(dp, hp);
-  Kokkos::parallel_for("test_sample", Kokkos::RangePolicy<ExecSpace>(0, int(pts.size())),
-                       KOKKOS_LAMBDA(int i) { dout(i) = s(load3(dp, i)); });
+  sample_on_device(s, dp, dout);
   Kokkos::deep_copy(out, dout);
   for (size_t i = 0; i < pts.size(); ++i) EXPECT_NEAR(out(i), f3(pts[i].x, pts[i].y, pts[i].z), 1e-12) << i;
 
@@ -144,8 +151,7 @@ TEST(FluidCoupling, StaggeredSamplerIsExactForTrilinearFields) {
   Kokkos::deep_copy(half, hh);
   StaggeredSampler s2;
   s2.g = g; s2.data = half; s2.wall_lo = Real(f1(0, 0)); s2.wall_hi = Real(f1(0, 1));
-  Kokkos::parallel_for("test_sample_half", Kokkos::RangePolicy<ExecSpace>(0, int(pts.size())),
-                       KOKKOS_LAMBDA(int i) { dout(i) = s2(load3(dp, i)); });
+  sample_on_device(s2, dp, dout);
   Kokkos::deep_copy(out, dout);
   for (size_t i = 0; i < pts.size(); ++i) EXPECT_NEAR(out(i), f1(pts[i].x, pts[i].y), 1e-12) << i;
 }

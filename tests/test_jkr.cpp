@@ -10,6 +10,8 @@
 
 #include "kernels/jkr.hpp"
 
+#include <random>
+
 using namespace coagflow;
 using namespace coagflow::law;
 
@@ -237,11 +239,10 @@ TEST(NormalDamping, HertzDashpotRestitutionIndependentOfSpeed) {
   }
 }
 
-TEST(DeviceCallability, JkrLawsMatchHostInsideParallelFor) {
-  const JkrScales s = paper_scales();
-  const Real Rstar = kRp / 2, Estar = effective_young(kE, kNu, kE, kNu);
-  const int n = 301;
-  Kokkos::View<Real* [5], MemSpace> out("out", n);
+namespace {
+// A free function: CUDA extended lambdas may not live in a TEST body.
+void jkr_laws_on_device(Kokkos::View<Real* [5], MemSpace> out, JkrScales s, Real Rstar, Real Estar) {
+  const int n = static_cast<int>(out.extent(0));
   Kokkos::parallel_for(
       "jkr_eval", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const int i) {
         const Real overlap = (Real(-1) + Real(11) * Real(i) / Real(n - 1)) * s.deltaC;
@@ -251,6 +252,15 @@ TEST(DeviceCallability, JkrLawsMatchHostInsideParallelFor) {
         out(i, 3) = hertz_force(overlap, Rstar, Estar);
         out(i, 4) = normal_damping_coefficient(Real(0.5), Real(4.1e-18), jkr_contact_radius(overlap, s), Estar);
       });
+}
+}  // namespace
+
+TEST(DeviceCallability, JkrLawsMatchHostInsideParallelFor) {
+  const JkrScales s = paper_scales();
+  const Real Rstar = kRp / 2, Estar = effective_young(kE, kNu, kE, kNu);
+  const int n = 301;
+  Kokkos::View<Real* [5], MemSpace> out("out", n);
+  jkr_laws_on_device(out, s, Rstar, Estar);
   auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), out);
   const double tol = double_precision() ? 1e-12 : 1e-5;
   for (int i = 0; i < n; ++i) {
@@ -261,4 +271,26 @@ TEST(DeviceCallability, JkrLawsMatchHostInsideParallelFor) {
     for (int k = 0; k < 5; ++k)
       EXPECT_NEAR(host(i, k), expect[k], tol * std::fmax(std::fabs(expect[k]), 1e-30)) << i << "," << k;
   }
+}
+
+// math::cbrt replaces the library's on the host (the JKR root needs one per
+// contact): within 1 ulp of the root over the normal range (reference: the
+// long double cbrtl; glibc's double cbrt itself is off by up to 3 ulp), and
+// the library's answer at zero, negatives, subnormals, Inf and NaN.
+TEST(FastCubeRoot, WithinOneUlpOfTheRoot) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> expo(-300, 299), mant(1, 10);  // the fast path: up to 1e300
+  int worse = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = mant(rng) * std::pow(10.0, expo(rng));
+    const long double exact = std::cbrt(static_cast<long double>(x));
+    const double got = coagflow::math::cbrt(x), near = static_cast<double>(exact);
+    if (std::fabs(static_cast<long double>(got) - exact) > std::fabs(std::nextafter(near, 0.0) - near)) ++worse;
+  }
+  EXPECT_EQ(worse, 0);
+  for (double x : {1.0, 8.0, 27.0, 1e-300, 1e300, 2.2250738585072014e-308, 1.7976931348623157e308})
+    EXPECT_NEAR(coagflow::math::cbrt(x), std::cbrt(x), 1e-15 * std::cbrt(x)) << x;
+  for (double x : {0.0, -0.0, -8.0, 1e-310, double(INFINITY), -double(INFINITY)})
+    EXPECT_EQ(coagflow::math::cbrt(x), std::cbrt(x)) << x;
+  EXPECT_TRUE(std::isnan(coagflow::math::cbrt(NAN)));
 }

@@ -75,6 +75,21 @@ std::vector<double> random_positions(int n, double L, double R, double reach, do
   return x;
 }
 
+// The largest |d_i| that the stepper's kernels would measure (a free
+// function: CUDA lambdas may not live in a TEST body, a private member).
+double largest_nonaffine(const NeighborList::DisplacementCheck& check, const Particles& P) {
+  auto x = P.x;
+  Real d2 = 0;
+  Kokkos::parallel_reduce(
+      "test::nonaffine", Kokkos::RangePolicy<ExecSpace>(0, P.n),
+      KOKKOS_LAMBDA(int i, Real& m) {
+        const Real v = check.nonaffine2(i, x(i, 0), x(i, 1), x(i, 2));
+        if (v > m) m = v;
+      },
+      Kokkos::Max<Real>(d2));
+  return std::sqrt(double(d2));
+}
+
 }  // namespace
 
 class NeighborListAgainstBruteForce : public ::testing::TestWithParam<std::tuple<int, double>> {};
@@ -92,6 +107,17 @@ TEST_P(NeighborListAgainstBruteForce, SamePairsAsMinimumImageSearch) {
   EXPECT_EQ(got, want);
   EXPECT_TRUE(sorted) << "rows must be sorted by neighbour index";
   EXPECT_EQ(nl.total_pairs(), static_cast<int>(want.size()));
+  // The mirror entry of (i, j) is (j, i), and mirroring twice is the identity.
+  auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offsets);
+  auto nb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.neighbors);
+  auto mi = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.mirror);
+  int wrong = 0;
+  for (int i = 0; i < n; ++i)
+    for (int k = off(i); k < off(i + 1); ++k) {
+      const int j = nb(k), m = mi(k);
+      if (m < off(j) || m >= off(j + 1) || nb(m) != i || mi(m) != k) ++wrong;
+    }
+  EXPECT_EQ(wrong, 0) << "mirror entries of " << nl.total_pairs();
 }
 
 INSTANTIATE_TEST_SUITE_P(Configurations, NeighborListAgainstBruteForce,
@@ -144,4 +170,46 @@ TEST(NeighborList, SmallDisplacementDoesNotTriggerRebuild) {
   x[0] = std::fmod(x[0] + 0.02, L);  // particle 0 now moved 0.21 > skin/2
   Particles P3 = make_particles(x, R);
   EXPECT_TRUE(nl.needs_rebuild(P3));
+}
+
+// The stepper's shear-aware test (NeighborList::list_valid): under an affine
+// shear x += G t y the plain test fires as soon as G t L > skin/2, but the
+// list stays complete until G (cutoff + 2d) t + 2d > skin; checked against a
+// brute-force search at the cut-off, with and without non-affine jitter d.
+TEST(NeighborList, ShearAwareTestKeepsTheListCompleteUnderAffineShear) {
+  const double R = 1.0, L = 12.0, cutoff = 2.6, skin = 0.2;
+  const int n = 1200;
+  const auto x0 = random_positions(n, L, R, cutoff + skin, 0.5, 21);
+  Particles P = make_particles(x0, R);
+  NeighborList nl(n, cutoff, skin, Box{L});
+  nl.build(P);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (double jitter : {0.0, 0.015}) {
+    // The largest shift per unit height that list_valid accepts, for this jitter.
+    const double d = jitter * std::sqrt(3.0);
+    const double Gt = (skin - 2 * d) / (cutoff + 2 * d) * (1 - 1e-9);
+    ASSERT_TRUE(nl.list_valid(d, 1.0, Gt));
+    EXPECT_FALSE(nl.list_valid(d, 1.0, 1.01 * Gt + 1e-6)) << "just beyond the bound the list is not trusted";
+    std::vector<double> x = x0;
+    double dmax = 0;
+    for (int i = 0; i < n; ++i) {
+      const double e[3] = {jitter * u(rng), jitter * u(rng), jitter * u(rng)};
+      dmax = std::max(dmax, std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
+      x[3 * i] = std::fmod(x0[3 * i] + Gt * x0[3 * i + 1] + e[0] + 2 * L, L);
+      x[3 * i + 1] = x0[3 * i + 1] + e[1];
+      x[3 * i + 2] = std::fmod(x0[3 * i + 2] + e[2] + L, L);
+    }
+    ASSERT_LE(dmax, d);
+    Particles P2 = make_particles(x, R);
+    EXPECT_TRUE(nl.needs_rebuild(P2)) << "the plain skin/2 test fires: G t L = " << Gt * L;
+    // The device-side measure of d agrees with the host's.
+    EXPECT_NEAR(largest_nonaffine(nl.displacement_check(1.0, Gt), P2), dmax, 1e-12);
+    // Every pair within the cut-off now is in the list built before the shear.
+    bool sorted = false;
+    const auto have = listed(nl, &sorted);
+    int missing = 0;
+    for (const auto& pr : brute_force(x, L, cutoff)) missing += have.count(pr) == 0;
+    EXPECT_EQ(missing, 0) << "jitter " << jitter;
+  }
 }

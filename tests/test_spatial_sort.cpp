@@ -256,8 +256,11 @@ TEST(SpatialSort, ApplyPermutationMovesEveryParticleWithItsStateAndRenamesPartne
 
   // A generic per-particle array follows along.
   RealView extra("extra", n);
-  Kokkos::parallel_for(
-      "fill", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) { extra(i) = 10.0 * i; });
+  {
+    auto h = Kokkos::create_mirror_view(extra);
+    for (int i = 0; i < n; ++i) h(i) = 10.0 * i;
+    Kokkos::deep_copy(extra, h);
+  }
   permute_rows(extra, device_ints(shuffle));
   auto he = host(extra);
   for (int k = 0; k < n; ++k) EXPECT_EQ(he(k), 10.0 * shuffle[k]);

@@ -201,12 +201,11 @@ TEST(Hydration, PaperFormAndLinearContinuation) {
   EXPECT_NEAR(hydration_energy(-1e-25, kRp, p), hydration_energy(1e-25, kRp, p), 1e-12 * k0 * p.delta0 * p.delta0);
 }
 
-TEST(DeviceCallability, DlvoAndHydrationLawsMatchHostInsideParallelFor) {
-  const int n = 257;
-  const DoubleLayerParams dl = make_double_layer(80.1, 0.02, 10e-9);
-  const HydrationParams hp{2e8, 3e-10};
-  const Real Ri = kRp, Rj = kRbig, A = kA, Rstar = kRp * kRbig / (kRp + kRbig);
-  Kokkos::View<Real* [6], MemSpace> out("out", n);
+namespace {
+// A free function: CUDA extended lambdas may not live in a TEST body.
+void dlvo_laws_on_device(Kokkos::View<Real* [6], MemSpace> out, DoubleLayerParams dl, HydrationParams hp, Real Ri,
+                         Real Rj, Real A, Real Rstar) {
+  const int n = static_cast<int>(out.extent(0));
   Kokkos::parallel_for(
       "law_eval", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const int i) {
         const Real h = Real(0.1e-9) * math::pow(Real(2000), Real(i) / Real(n - 1));
@@ -217,6 +216,16 @@ TEST(DeviceCallability, DlvoAndHydrationLawsMatchHostInsideParallelFor) {
         out(i, 4) = hydration_force(h - Real(1e-9), Ri, hp);
         out(i, 5) = dlvo_pair_force(h, Real(1.6e-9), Ri, Rj, A, dl);
       });
+}
+}  // namespace
+
+TEST(DeviceCallability, DlvoAndHydrationLawsMatchHostInsideParallelFor) {
+  const int n = 257;
+  const DoubleLayerParams dl = make_double_layer(80.1, 0.02, 10e-9);
+  const HydrationParams hp{2e8, 3e-10};
+  const Real Ri = kRp, Rj = kRbig, A = kA, Rstar = kRp * kRbig / (kRp + kRbig);
+  Kokkos::View<Real* [6], MemSpace> out("out", n);
+  dlvo_laws_on_device(out, dl, hp, Ri, Rj, A, Rstar);
   auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), out);
   const double tol = double_precision() ? 1e-12 : 1e-5;  // device FMA contraction may differ in the last bits
   for (int i = 0; i < n; ++i) {
