@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "snapshot_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -51,26 +52,6 @@ interval_tGphi = 0.002
 snapshot_interval_tGphi = 0.005
 )";
 
-std::vector<double> last_positions(const std::string& h5) {
-  hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  EXPECT_GE(f, 0);
-  hid_t g = H5Gopen2(f, "/snapshots", H5P_DEFAULT);
-  H5G_info_t info;
-  H5Gget_info(g, &info);
-  char name[64];
-  H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, info.nlinks - 1, name, sizeof name, H5P_DEFAULT);
-  hid_t d = H5Dopen2(g, (std::string(name) + "/particles/position").c_str(), H5P_DEFAULT);
-  hid_t sp = H5Dget_space(d);
-  hsize_t dims[2];
-  H5Sget_simple_extent_dims(sp, dims, nullptr);
-  std::vector<double> x(dims[0] * dims[1]);
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data());
-  H5Sclose(sp);
-  H5Dclose(d);
-  H5Gclose(g);
-  H5Fclose(f);
-  return x;
-}
 
 class Cli : public ::testing::Test {
  protected:
@@ -128,8 +109,8 @@ TEST_F(Cli, ResumedRunEndsInTheStateOfAnUninterruptedOne) {
   ASSERT_EQ(run("run " + scene + " -o " + kWork + "/whole.run"), 0);
   ASSERT_EQ(run("run " + scene + " -o " + kWork + "/split.run --set time.max_steps=300"), 0);
   ASSERT_EQ(run("resume " + kWork + "/split.run --set time.max_steps=600"), 0);
-  const auto a = last_positions(kWork + "/whole.run/snapshots.h5");
-  const auto b = last_positions(kWork + "/split.run/snapshots.h5");
+  const auto a = coagflow::testing::last_snapshot_positions(kWork + "/whole.run/snapshots.h5");
+  const auto b = coagflow::testing::last_snapshot_positions(kWork + "/split.run/snapshots.h5");
   ASSERT_EQ(a.size(), b.size());
   double worst = 0;
   for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i] - b[i]));

@@ -13,15 +13,6 @@ using namespace coagflow::fluid::testing;
 
 namespace {
 
-// Upper wall (y = L) set moving at t = 0, fluid at rest, lower wall fixed.
-double couette_startup(double y, double t, double U, double L, double nu) {
-  double u = U * y / L;
-  for (int k = 1; k <= 400; ++k) {
-    const double sign = (k % 2 == 1) ? 1.0 : -1.0;
-    u -= 2 * U / kPi * sign / k * std::sin(k * kPi * y / L) * std::exp(-k * k * kPi * kPi * nu * t / (L * L));
-  }
-  return u;
-}
 
 double max_error_vs(const FluidSolver& f, double U, double L, const std::function<double(double)>& exact) {
   const auto u = host(f.fields().u);

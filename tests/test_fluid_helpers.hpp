@@ -1,6 +1,7 @@
 #pragma once
 // Shared set-up for the fluid tests: physical parameters of the paper's
 // scale (water, micrometre box) and particles placed from host arrays.
+#include <cmath>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -35,6 +36,16 @@ inline Particles make_particles(const std::vector<Vec3>& pos, const std::vector<
 inline std::vector<double> host(const RealView& v) {
   auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
   return std::vector<double>(h.data(), h.data() + h.extent(0));
+}
+
+// Upper wall (y = L) set moving at t = 0, fluid at rest, lower wall fixed.
+inline double couette_startup(double y, double t, double U, double L, double nu) {
+  double u = U * y / L;
+  for (int k = 1; k <= 400; ++k) {
+    const double sign = (k % 2 == 1) ? 1.0 : -1.0;
+    u -= 2 * U / kPi * sign / k * std::sin(k * kPi * y / L) * std::exp(-k * k * kPi * kPi * nu * t / (L * L));
+  }
+  return u;
 }
 
 }  // namespace coagflow::fluid::testing

@@ -28,15 +28,6 @@ FluidParams with_form(FluidParams p, ViscousForm form) {
   return p;
 }
 
-// Upper wall (y = L) set moving at t = 0, fluid at rest, lower wall fixed.
-double couette_startup(double y, double t, double U, double L, double nu) {
-  double u = U * y / L;
-  for (int k = 1; k <= 400; ++k) {
-    const double sign = (k % 2 == 1) ? 1.0 : -1.0;
-    u -= 2 * U / kPi * sign / k * std::sin(k * kPi * y / L) * std::exp(-k * k * kPi * kPi * nu * t / (L * L));
-  }
-  return u;
-}
 
 // Largest |u - exact(y)| over the u-faces.
 double max_error_vs(const FluidSolver& f, const std::function<double(double)>& exact) {

@@ -21,6 +21,7 @@
 #include "drivers/simulation.hpp"
 #include "kernels/contact_seeding.hpp"
 #include "kernels/jkr.hpp"
+#include "snapshot_reader.hpp"
 #include "test_support.hpp"
 
 using namespace coagflow;
@@ -350,26 +351,6 @@ std::vector<std::vector<double>> read_timeseries(const std::string& path) {
   return rows;
 }
 
-V last_snapshot_positions(const std::string& h5) {
-  hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  EXPECT_GE(f, 0);
-  hid_t g = H5Gopen2(f, "/snapshots", H5P_DEFAULT);
-  H5G_info_t info;
-  H5Gget_info(g, &info);
-  char name[64];
-  H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, info.nlinks - 1, name, sizeof name, H5P_DEFAULT);
-  hid_t d = H5Dopen2(g, (std::string(name) + "/particles/position").c_str(), H5P_DEFAULT);
-  hid_t sp = H5Dget_space(d);
-  hsize_t dims[2];
-  H5Sget_simple_extent_dims(sp, dims, nullptr);
-  V x(dims[0] * dims[1]);
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data());
-  H5Sclose(sp);
-  H5Dclose(d);
-  H5Gclose(g);
-  H5Fclose(f);
-  return x;
-}
 
 struct RunResult {
   std::vector<std::vector<double>> rows;
@@ -396,7 +377,7 @@ RunResult run_scene(Scene scene, int sort_every, const std::string& name) {
     r.sorts = sim.particle_sorts();
   }
   r.rows = read_timeseries(opt.run_dir + "/timeseries.csv");
-  r.snapshot_x = last_snapshot_positions(opt.run_dir + "/snapshots.h5");
+  r.snapshot_x = coagflow::testing::last_snapshot_positions(opt.run_dir + "/snapshots.h5");
   fs::remove_all(opt.run_dir);
   return r;
 }
@@ -527,7 +508,7 @@ double resume_difference(int sort_every, long long* sorts_after_resume) {
     for (int i = 0; i < second.particles().n; ++i)
       for (int d = 0; d < 3; ++d) worst = std::max(worst, std::abs(x(i, d) - whole.x_by_id[3 * id(i) + d]));
   }
-  const V snap = last_snapshot_positions(opt.run_dir + "/snapshots.h5");
+  const V snap = coagflow::testing::last_snapshot_positions(opt.run_dir + "/snapshots.h5");
   EXPECT_EQ(snap.size(), whole.snapshot_x.size());
   for (size_t i = 0; i < snap.size() && i < whole.snapshot_x.size(); ++i)
     worst = std::max(worst, std::abs(snap[i] - whole.snapshot_x[i]));
