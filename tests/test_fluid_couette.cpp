@@ -14,16 +14,6 @@ using namespace coagflow::fluid::testing;
 namespace {
 
 
-double max_error_vs(const FluidSolver& f, double U, double L, const std::function<double(double)>& exact) {
-  const auto u = host(f.fields().u);
-  const Grid& g = f.grid();
-  double err = 0;
-  for (int i = 0; i < g.n; ++i)
-    for (int j = 0; j < g.n; ++j)
-      for (int k = 0; k < g.n; ++k) err = std::max(err, std::fabs(u[g.cell(i, j, k)] - exact((j + 0.5) * g.dx)));
-  (void)U; (void)L;
-  return err;
-}
 
 }  // namespace
 
@@ -31,23 +21,7 @@ TEST(FluidCouette, StartupFromRestMatchesSeriesSolution) {
   Scale s;
   const double U = s.G * s.L;
   FluidSolver f(params_for(s, 16, U));
-  f.set_rest();
-  const double dt = 1.0 / (100 * s.G);  // the production fluid step
-  const double tau = s.diffusion_time();
-  double t = 0;
-  for (double check : {0.05, 0.1, 0.2, 0.4}) {
-    while (t < check * tau - 0.5 * dt) {
-      f.step(dt);
-      t += dt;
-    }
-    const double err = max_error_vs(f, U, s.L, [&](double y) { return couette_startup(y, t, U, s.L, s.nu()); });
-    EXPECT_LT(err, 0.01 * U) << "t/tau = " << t / tau;
-    EXPECT_LT(f.max_divergence(), 1e-8 * s.G);
-  }
-  // Long steps drive it to the steady state, which is the exact linear profile.
-  for (int i = 0; i < 10; ++i) f.step(tau);
-  const double err = max_error_vs(f, U, s.L, [&](double y) { return U * y / s.L; });
-  EXPECT_LT(err, 1e-8 * U);
+  expect_couette_startup_from_rest(f, s, U);
 }
 
 TEST(FluidCouette, LinearProfileIsSteadyToSolverTolerance) {
@@ -57,7 +31,7 @@ TEST(FluidCouette, LinearProfileIsSteadyToSolverTolerance) {
   f.set_linear_profile();
   const double dt = 1.0 / (100 * s.G);
   for (int i = 0; i < 20; ++i) f.step(dt);
-  const double err = max_error_vs(f, U, s.L, [&](double y) { return U * y / s.L; });
+  const double err = max_error_vs(f, [&](double y) { return U * y / s.L; });
   EXPECT_LT(err, 1e-9 * U);
   std::vector<double> vel, p, phi;
   f.cell_centre_fields(vel, p, phi);

@@ -1,7 +1,11 @@
 #pragma once
 // Shared set-up for the fluid tests: physical parameters of the paper's
 // scale (water, micrometre box) and particles placed from host arrays.
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -46,6 +50,40 @@ inline double couette_startup(double y, double t, double U, double L, double nu)
     u -= 2 * U / kPi * sign / k * std::sin(k * kPi * y / L) * std::exp(-k * k * kPi * kPi * nu * t / (L * L));
   }
   return u;
+}
+
+// Largest |u - exact(y)| over the u-faces.
+inline double max_error_vs(const FluidSolver& f, const std::function<double(double)>& exact) {
+  const auto u = host(f.fields().u);
+  const Grid& g = f.grid();
+  double err = 0;
+  for (int i = 0; i < g.n; ++i)
+    for (int j = 0; j < g.n; ++j)
+      for (int k = 0; k < g.n; ++k) err = std::max(err, std::fabs(u[g.cell(i, j, k)] - exact((j + 0.5) * g.dx)));
+  return err;
+}
+
+// Couette start-up from rest at the production fluid step (1/(100 G)):
+// within 1% of U of the series solution at t/tau = 0.05 ... 0.4, divergence
+// free, and after long steps the exact linear profile.
+inline void expect_couette_startup_from_rest(FluidSolver& f, const Scale& s, double U) {
+  f.set_rest();
+  const double dt = 1.0 / (100 * s.G);  // the production fluid step
+  const double tau = s.diffusion_time();
+  double t = 0;
+  for (double check : {0.05, 0.1, 0.2, 0.4}) {
+    while (t < check * tau - 0.5 * dt) {
+      f.step(dt);
+      t += dt;
+    }
+    const double err = max_error_vs(f, [&](double y) { return couette_startup(y, t, U, s.L, s.nu()); });
+    EXPECT_LT(err, 0.01 * U) << "t/tau = " << t / tau;
+    EXPECT_LT(f.max_divergence(), 1e-8 * s.G);
+  }
+  // Long steps drive it to the steady state, which is the exact linear profile.
+  for (int i = 0; i < 10; ++i) f.step(tau);
+  const double err = max_error_vs(f, [&](double y) { return U * y / s.L; });
+  EXPECT_LT(err, 1e-8 * U);
 }
 
 }  // namespace coagflow::fluid::testing

@@ -29,16 +29,6 @@ FluidParams with_form(FluidParams p, ViscousForm form) {
 }
 
 
-// Largest |u - exact(y)| over the u-faces.
-double max_error_vs(const FluidSolver& f, const std::function<double(double)>& exact) {
-  const auto u = host(f.fields().u);
-  const Grid& g = f.grid();
-  double err = 0;
-  for (int i = 0; i < g.n; ++i)
-    for (int j = 0; j < g.n; ++j)
-      for (int k = 0; k < g.n; ++k) err = std::max(err, std::fabs(u[g.cell(i, j, k)] - exact((j + 0.5) * g.dx)));
-  return err;
-}
 
 // Prescribe phi'(row j) on every cell (and as the previous phi', so there is
 // no d phi_v/dt); no particles, no particle force.
@@ -78,21 +68,7 @@ TEST(FluidViscousForm, PaperFormStartupFromRestMatchesSeriesSolution) {
   Scale s;
   const double U = s.G * s.L;
   FluidSolver f(with_form(params_for(s, 16, U), ViscousForm::Paper));
-  f.set_rest();
-  const double dt = 1.0 / (100 * s.G);
-  const double tau = s.diffusion_time();
-  double t = 0;
-  for (double check : {0.05, 0.1, 0.2, 0.4}) {
-    while (t < check * tau - 0.5 * dt) {
-      f.step(dt);
-      t += dt;
-    }
-    const double err = max_error_vs(f, [&](double y) { return couette_startup(y, t, U, s.L, s.nu()); });
-    EXPECT_LT(err, 0.01 * U) << "t/tau = " << t / tau;
-    EXPECT_LT(f.max_divergence(), 1e-8 * s.G);
-  }
-  for (int i = 0; i < 10; ++i) f.step(tau);
-  EXPECT_LT(max_error_vs(f, [&](double y) { return U * y / s.L; }), 1e-8 * U);
+  expect_couette_startup_from_rest(f, s, U);
   EXPECT_NEAR(eta_r_top(f, s), 1.0, 1e-8);
 }
 
