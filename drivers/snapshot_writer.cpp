@@ -213,7 +213,12 @@ void SnapshotWriter::append(const SnapshotFrame& f) {
       for (int i = 0; i < f.n; ++i) iota[static_cast<std::size_t>(i)] = i;
       h5::write_dataset(file.get(), vertices, H5T_NATIVE_INT, H5T_STD_I32LE, {static_cast<hsize_t>(f.n)}, iota.data());
     }
-    h5::Handle frame = h5::create_group(snapshots.get(), name);
+    // The frame is built as an anonymous group, flushed, and only then linked
+    // under /snapshots: a run killed while it writes the frame's datasets
+    // leaves an unreachable object, not a listed frame with a torn header
+    // (seen in tests/test_io.cpp's SIGKILL test). What remains exposed is the
+    // link itself and the final flush.
+    h5::Handle frame(H5Gcreate_anon(snapshots.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "create frame " + name);
     h5::write_attribute(frame.get(), "time", f.time);
     h5::write_attribute(frame.get(), "tGphi", f.tGphi);
     h5::write_attribute(frame.get(), "step", f.step);
@@ -235,6 +240,8 @@ void SnapshotWriter::append(const SnapshotFrame& f) {
       h5::write_dataset(g.get(), "volume_fraction", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {c, c, c},
                         f.fluid_volume_fraction.data());
     }
+    h5::check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush frame " + name);
+    h5::check(H5Olink(frame.get(), snapshots.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), "link frame " + name);
     frame.reset();
     snapshots.reset();
     close_file(file, path);
