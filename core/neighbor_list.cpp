@@ -135,20 +135,19 @@ void NeighborList::build(const Particles& P) {
 }
 
 bool NeighborList::needs_rebuild(const Particles& P) const {
-  const Real half2 = Real(0.25) * skin * skin;
+  // The stepper's test without shear (G = 0): rebuild once some particle has
+  // moved more than skin/2.
+  const DisplacementCheck check = displacement_check(0, 0);
   auto x = P.x;
-  auto x0 = x_at_build_;
-  const Box bx = box;
-  int moved = 0;
+  Real d2 = 0;
   Kokkos::parallel_reduce(
       "coagflow::nl_check", Kokkos::RangePolicy<ExecSpace>(0, n),
-      KOKKOS_LAMBDA(int i, int& m) {
-        const Real dx = bx.wrap_delta(x(i, 0) - x0(i, 0)), dy = x(i, 1) - x0(i, 1),
-                   dz = bx.wrap_delta(x(i, 2) - x0(i, 2));
-        if (dx * dx + dy * dy + dz * dz > half2) m = 1;
+      KOKKOS_LAMBDA(int i, Real& m) {
+        const Real di = check.nonaffine2(i, x(i, 0), x(i, 1), x(i, 2));
+        if (di > m) m = di;
       },
-      Kokkos::Max<int>(moved));
-  return moved > 0;  // the Max reducer starts from the lowest int
+      Kokkos::Max<Real>(d2));
+  return !list_valid(math::sqrt(math::max(d2, Real(0))), 0, 0);
 }
 
 }  // namespace coagflow

@@ -21,7 +21,8 @@ class NeighborList {
   NeighborList(int n, Real cutoff, Real skin, Box box);
 
   void build(const Particles& P);
-  // True when some particle has moved more than skin/2 since the last build.
+  // True when some particle has moved more than skin/2 since the last build
+  // (list_valid below without shear).
   bool needs_rebuild(const Particles& P) const;
 
   // The rebuild test of the stepper, which knows the imposed shear: in

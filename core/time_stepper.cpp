@@ -176,24 +176,6 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
   return st;
 }
 
-void TimeStepper::check_stability(const StepStats& s) const {
-  auto x = P_.x;
-  auto v = P_.v;
-  auto om = P_.omega;
-  const Real L = ip_.box, vmax = opt_.speed_limit;
-  using MinLoc = Kokkos::MinLoc<int, int>;
-  typename MinLoc::value_type worst;
-  Kokkos::parallel_reduce(
-      "coagflow::stability_guard", Kokkos::RangePolicy<ExecSpace>(0, P_.n),
-      KOKKOS_LAMBDA(int i, typename MinLoc::value_type& w) {
-        const int code = guard_code(load3(x, i), load3(v, i), load3(om, i), L, vmax);
-        if (code < w.val) { w.val = code; w.loc = i; }
-      },
-      MinLoc(worst));
-  if (worst.val == kGuardOk && !(s.max_overlap_ratio > opt_.max_overlap)) return;
-  throw_guard(worst.val, worst.loc, s.max_overlap_ratio);
-}
-
 void TimeStepper::throw_guard(int code, int particle, Real overlap) const {
   // The message (built only now) says what, when, where and what to change.
   const double dt = opt_.dt;

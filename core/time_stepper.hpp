@@ -67,8 +67,6 @@ class TimeStepper {
 
   // Advances one step of opt.dt; `flow` is the fluid seen by the particles.
   StepStats step(const FlowAtParticles& flow);
-  // Throws InstabilityError if the state is not sane.
-  void check_stability(const StepStats& s) const;
 
   long long steps() const { return step_; }
   void set_steps(long long s) { step_ = s; build_step_ = s; }
