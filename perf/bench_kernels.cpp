@@ -57,6 +57,7 @@ void BM_PairForces(benchmark::State& state, Layout layout, PairVariant variant) 
     ps = compute_pair_forces(sys->P, nl, sys->C, sys->ip, dt, true, links, results);
     Kokkos::fence();
   }
+  state.counters["max_overlap_ratio"] = double(ps.max_overlap_ratio);
   int contacts = 0;
   for (int i = 0; i < std::min(n, 2000); ++i) contacts += sys->contacts_of(i);
   state.counters["contacts_per_particle"] = double(contacts) / std::min(n, 2000);
