@@ -609,7 +609,9 @@ void validate(const Scene& s, const Context& ctx) {
            "gives " + std::to_string(static_cast<long long>(cells)) + " grid cells per side (floor(L / (cell_size Rp)), L = " + format_real(L) +
                " m); need >= 4: use cell_size <= " + format_real(L / (4 * p.radius)) + " or a larger box");
   }
-  c.real(f.kernel_width > 0, "flow.kernel_width", f.kernel_width, "must be > 0 (units of the cell edge)");
+  c.real(f.kernel_width > 0 && f.kernel_width <= 3.5, "flow.kernel_width", f.kernel_width,
+         "must be in (0, 3.5] (units of the cell edge; a wider 3-sigma kernel reaches beyond the 12 cells "
+         "the deposition holds)");
   c.real(f.solver_tolerance > 0 && f.solver_tolerance < 1, "flow.solver_tolerance", f.solver_tolerance,
          "must be in (0, 1)");
   c.text(f.viscous_form == "flux" || f.viscous_form == "paper", "flow.viscous_form", f.viscous_form,

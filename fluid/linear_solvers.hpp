@@ -1,9 +1,13 @@
 #pragma once
-// Jacobi-preconditioned conjugate gradients, written once for every SPD
+// Preconditioned conjugate gradients, written once for every SPD
 // system of the fluid (the three viscous Helmholtz systems and the pressure
 // Poisson equation). Matrix-free: an Operator supplies
 //   void apply(const RealView& in, const RealView& out) const;   // out = A in
+//   KOKKOS_INLINE_FUNCTION Real row(int i, const RealView& in) const;  // (A in)(i)
 //   RealView inverse_diagonal;                                    // 1 / diag(A)
+// With Jacobi, three kernels per iteration (A p fused with p.Ap; the update
+// fused with the preconditioner and both dot products; the new direction):
+// on small grids the kernel launches, not the arithmetic, set the cost.
 // Reductions accumulate in double so that a float build still converges to
 // the tolerance float allows.
 #include <algorithm>
@@ -59,12 +63,57 @@ inline void subtract_constant(const RealView& a, double c) {
       KOKKOS_LAMBDA(int i) { a(i) -= cr; });
 }
 
-// Solves A x = b from the initial guess in x. With constant_null_space (the
-// periodic/Neumann pressure) b is first made mean-free (compatible) and the
-// returned x has zero mean.
-template <class Operator>
-SolveStats solve_pcg(const Operator& A, const RealView& x, const RealView& b, CGWorkspace& ws,
-                     const SolverSettings& settings, bool constant_null_space = false) {
+// Diagonal (Jacobi) preconditioning, z = D^-1 r, fused into the CG kernels.
+// A preconditioner type supplies the two overloads below: the first
+// z = M^-1 r of a solve (also p = z; returns r.z), and the CG update
+// x += alpha p, r -= alpha Ap with its residual r.r, followed (unless r.r
+// already meets target2) by z = M^-1 r and r.z. PressureMultigrid
+// (pressure_multigrid.hpp) is the other one.
+struct JacobiPreconditioner {
+  RealView inverse_diagonal;
+};
+
+inline double precondition_first(const JacobiPreconditioner& M, const RealView& r, const RealView& z,
+                                 const RealView& p) {
+  const RealView inv_diag = M.inverse_diagonal;
+  double rz = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::fluid_cg_precondition", Kokkos::RangePolicy<ExecSpace>(0, int(r.extent(0))),
+      KOKKOS_LAMBDA(int i, double& acc) {
+        z(i) = inv_diag(i) * r(i);
+        p(i) = z(i);
+        acc += double(r(i)) * double(z(i));
+      },
+      rz);
+  return rz;
+}
+
+inline void update_and_precondition(const JacobiPreconditioner& M, const RealView& x, const RealView& r,
+                                    const RealView& z, const RealView& p, const RealView& Ap, Real alpha,
+                                    double /*target2*/, double& rr, double& rz) {
+  const RealView inv_diag = M.inverse_diagonal;
+  rr = 0;
+  rz = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::fluid_cg_update", Kokkos::RangePolicy<ExecSpace>(0, int(x.extent(0))),
+      KOKKOS_LAMBDA(int i, double& acc_rr, double& acc_rz) {
+        x(i) += alpha * p(i);
+        const Real ri = r(i) - alpha * Ap(i);
+        const Real zi = inv_diag(i) * ri;
+        r(i) = ri;
+        z(i) = zi;
+        acc_rr += double(ri) * double(ri);
+        acc_rz += double(ri) * double(zi);
+      },
+      Kokkos::Sum<double>(rr), Kokkos::Sum<double>(rz));
+}
+
+// Solves A x = b from the initial guess in x, preconditioned by M. With
+// constant_null_space (the periodic/Neumann pressure) b is first made
+// mean-free (compatible) and the returned x has zero mean.
+template <class Operator, class Preconditioner>
+SolveStats solve_pcg(const Operator& A, const Preconditioner& M, const RealView& x, const RealView& b,
+                     CGWorkspace& ws, const SolverSettings& settings, bool constant_null_space = false) {
   SolveStats stats;
   const int N = int(x.extent(0));
   auto policy = Kokkos::RangePolicy<ExecSpace>(0, N);
@@ -73,7 +122,6 @@ SolveStats solve_pcg(const Operator& A, const RealView& x, const RealView& b, CG
   const double target = std::max(settings.rel_tol * stats.rhs_norm, settings.abs_tol);
 
   RealView r = ws.r, z = ws.z, p = ws.p, Ap = ws.Ap;
-  RealView inv_diag = A.inverse_diagonal;
   A.apply(x, Ap);
   double rr = 0;
   Kokkos::parallel_reduce(
@@ -88,45 +136,29 @@ SolveStats solve_pcg(const Operator& A, const RealView& x, const RealView& b, CG
     if (constant_null_space) subtract_constant(x, mean(x));
     return stats;
   }
-  double rz = 0;
-  Kokkos::parallel_reduce(
-      "coagflow::fluid_cg_precondition", policy,
-      KOKKOS_LAMBDA(int i, double& acc) {
-        z(i) = inv_diag(i) * r(i);
-        p(i) = z(i);
-        acc += double(r(i)) * double(z(i));
-      },
-      rz);
+  double rz = precondition_first(M, r, z, p);
 
   stats.converged = false;
   for (int it = 1; it <= settings.max_iterations; ++it) {
-    A.apply(p, Ap);
-    const double pAp = dot(p, Ap);
+    double pAp = 0;
+    Kokkos::parallel_reduce(
+        "coagflow::fluid_cg_apply_dot", policy,
+        KOKKOS_LAMBDA(int i, double& acc) {
+          const Real q = A.row(i, p);
+          Ap(i) = q;
+          acc += double(p(i)) * double(q);
+        },
+        pAp);
     if (!(pAp > 0)) break;  // exact solution reached (or lost definiteness)
     const Real alpha = Real(rz / pAp);
-    rr = 0;
-    Kokkos::parallel_reduce(
-        "coagflow::fluid_cg_update", policy,
-        KOKKOS_LAMBDA(int i, double& acc) {
-          x(i) += alpha * p(i);
-          r(i) -= alpha * Ap(i);
-          acc += double(r(i)) * double(r(i));
-        },
-        rr);
+    double rz_new = 0;
+    update_and_precondition(M, x, r, z, p, Ap, alpha, target * target, rr, rz_new);
     stats.iterations = it;
     stats.residual_norm = std::sqrt(rr);
     if (stats.residual_norm <= target) {
       stats.converged = true;
       break;
     }
-    double rz_new = 0;
-    Kokkos::parallel_reduce(
-        "coagflow::fluid_cg_precondition", policy,
-        KOKKOS_LAMBDA(int i, double& acc) {
-          z(i) = inv_diag(i) * r(i);
-          acc += double(r(i)) * double(z(i));
-        },
-        rz_new);
     const Real beta = Real(rz_new / rz);
     rz = rz_new;
     Kokkos::parallel_for(
@@ -134,6 +166,13 @@ SolveStats solve_pcg(const Operator& A, const RealView& x, const RealView& b, CG
   }
   if (constant_null_space) subtract_constant(x, mean(x));
   return stats;
+}
+
+// Jacobi-preconditioned (the operator's own diagonal).
+template <class Operator>
+SolveStats solve_pcg(const Operator& A, const RealView& x, const RealView& b, CGWorkspace& ws,
+                     const SolverSettings& settings, bool constant_null_space = false) {
+  return solve_pcg(A, JacobiPreconditioner{A.inverse_diagonal}, x, b, ws, settings, constant_null_space);
 }
 
 }  // namespace coagflow::fluid

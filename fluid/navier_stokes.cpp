@@ -1,5 +1,6 @@
 #include "fluid/navier_stokes.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -180,6 +181,8 @@ FluidSolver::FluidSolver(FluidParams p) : params_(p), grid_(make_grid(p.L, p.n))
   vort_z_ = RealView("coagflow::fluid_vorticity_z", ny);
   ws_cells_ = CGWorkspace(nc);
   ws_yfaces_ = CGWorkspace(ny);
+  if (grid_.n >= std::max(p.multigrid_min_cells, PressureMultigrid::kCoarsestCells + 1))
+    multigrid_ = std::make_shared<PressureMultigrid>(grid_.n);
   set_linear_profile();
 }
 
@@ -265,7 +268,12 @@ void FluidSolver::step(double dt) {
   PressureOperator pop{g, vf_new, inv_diag_p_, coef_p_};
   pop.prepare();
   Kokkos::deep_copy(dp_, Real(0));
-  stats_.pressure = solve_pcg(pop, dp_, rhs_p_, ws_cells_, params_.pressure_solver, true);
+  if (multigrid_) {
+    multigrid_->prepare(coef_p_, inv_diag_p_);
+    stats_.pressure = solve_pcg(pop, *multigrid_, dp_, rhs_p_, ws_cells_, params_.pressure_solver, true);
+  } else {
+    stats_.pressure = solve_pcg(pop, dp_, rhs_p_, ws_cells_, params_.pressure_solver, true);
+  }
 
   // 3. Correct: u = u* - (dt/rho) grad dp (not on the wall rows of v), p += dp.
   {
@@ -317,12 +325,12 @@ StaggeredSampler FluidSolver::sampler(const RealView& data, int component) const
   s.g = grid_;
   s.data = data;
   switch (component) {
-    case 0: s.offset_x = 0; s.offset_z = 0.5; s.wall_hi = Real(params_.wall_speed); break;
-    case 1: s.offset_x = 0.5; s.offset_z = 0.5; s.rows_on_walls = true; break;
-    case 2: s.offset_x = 0.5; s.offset_z = 0; break;
-    case 3: s.offset_x = 0.5; s.offset_z = 0; s.rows_on_walls = true; break;
-    case 4: s.offset_x = 0; s.offset_z = 0; break;  // uniform wall velocity: omega_y = 0 on the walls
-    default: s.offset_x = 0; s.offset_z = 0.5; s.rows_on_walls = true; break;
+    case 0: s.half_z = true; s.wall_hi = Real(params_.wall_speed); break;
+    case 1: s.half_x = true; s.half_z = true; s.rows_on_walls = true; break;
+    case 2: s.half_x = true; break;
+    case 3: s.half_x = true; s.rows_on_walls = true; break;
+    case 4: break;  // uniform wall velocity: omega_y = 0 on the walls
+    default: s.half_z = true; s.rows_on_walls = true; break;
   }
   return s;
 }
@@ -366,9 +374,9 @@ void FluidSolver::interpolate(const Particles& P, const VecView& u_out, const Ve
   const VecView x = P.x;
   Kokkos::parallel_for(
       "coagflow::fluid_interpolate", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int p) {
-        const Vec3 xp = load3(x, p);
-        store3(u_out, p, Vec3(su(xp), sv(xp), sw(xp)));
-        store3(vorticity_out, p, Vec3(sx(xp), sy(xp), sz(xp)));
+        const PointStencil st = point_stencil(g, load3(x, p));
+        store3(u_out, p, Vec3(su(st), sv(st), sw(st)));
+        store3(vorticity_out, p, Vec3(sx(st), sy(st), sz(st)));
       });
 }
 

@@ -8,8 +8,10 @@
 // One step: explicit central advection (forward Euler; stable for box
 // Reynolds numbers rho U L / eta below ~200 at dt = 1/(100 G)), backward-Euler
 // viscous Helmholtz solve per component, incremental pressure projection with
-// the variable coefficient phi_v. All linear systems use solve_pcg.
+// the variable coefficient phi_v. All linear systems use solve_pcg; the
+// pressure one with a multigrid preconditioner on grids of 16^3 and more.
 // Body and particle force densities are per unit total volume (N/m^3).
+#include <memory>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -17,6 +19,7 @@
 #include "fluid/linear_solvers.hpp"
 #include "fluid/mac_fields.hpp"
 #include "fluid/operators.hpp"
+#include "fluid/pressure_multigrid.hpp"
 
 namespace coagflow::fluid {
 
@@ -32,6 +35,10 @@ struct FluidParams {
   ViscousForm viscous_form = ViscousForm::Flux;  // flow.viscous_form
   SolverSettings viscous_solver{};   // relative 1e-10 by default
   SolverSettings pressure_solver{};
+  // The pressure solve is multigrid-preconditioned from this many cells per
+  // side up, Jacobi below (a V-cycle is ~20 kernels: on small grids their
+  // launches cost more than the iterations they save).
+  int multigrid_min_cells = 16;
 };
 
 // The whole fluid state as flat host vectors (checkpoints). Layouts as in
@@ -108,6 +115,7 @@ class FluidSolver {
   // sets this (interpolate recomputes the curl only then).
   mutable bool vorticity_stale_ = true;
   CGWorkspace ws_cells_, ws_yfaces_;
+  std::shared_ptr<PressureMultigrid> multigrid_;  // null below multigrid_min_cells
 };
 
 }  // namespace coagflow::fluid

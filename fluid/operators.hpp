@@ -109,6 +109,18 @@ KOKKOS_INLINE_FUNCTION VelocityStencil velocity_stencil(int component, int idx, 
 
 using StencilView = Kokkos::View<Real* [7], Kokkos::LayoutRight, MemSpace>;
 
+// One row of a 7-point operator on a layout with `rows` rows in y:
+// coef(idx, 0) in(idx) - sum_m coef(idx, 1 + m) in(neighbour m).
+KOKKOS_INLINE_FUNCTION Real stencil_row(const Grid& g, const StencilView& coef, int rows, int idx, const RealView& in) {
+  const int k = idx % g.n, q = idx / g.n;
+  const int j = q % rows, i = q / rows;
+  int nb[6];
+  g.neighbours(i, j, k, rows, nb);
+  Real r = coef(idx, 0) * in(idx);
+  for (int m = 0; m < 6; ++m) r -= coef(idx, 1 + m) * in(nb[m]);
+  return r;
+}
+
 // The operators evaluate their stencils once per step (prepare) into
 // coefficient arrays: column 0 the diagonal, 1..6 the couplings to the six
 // neighbours of Grid::neighbours (0 where the neighbour is a wall).
@@ -120,8 +132,8 @@ struct ViscousOperator {
   RealView inverse_diagonal;
   StencilView coef;
 
-  int size() const { return component == 1 ? g.yfaces() : g.cells(); }
-  int rows() const { return component == 1 ? g.n + 1 : g.n; }
+  KOKKOS_INLINE_FUNCTION int size() const { return component == 1 ? g.yfaces() : g.cells(); }
+  KOKKOS_INLINE_FUNCTION int rows() const { return component == 1 ? g.n + 1 : g.n; }
 
   void prepare() const {
     const ViscousOperator op = *this;
@@ -138,20 +150,14 @@ struct ViscousOperator {
         });
   }
 
+  // (A in)(idx), from the prepared coefficients.
+  KOKKOS_INLINE_FUNCTION Real row(int idx, const RealView& in) const { return stencil_row(g, coef, rows(), idx, in); }
+
   void apply(const RealView& in, const RealView& out) const {
-    const Grid gr = g;
-    const StencilView cf = coef;
-    const int ny = rows();
+    const ViscousOperator op = *this;
     Kokkos::parallel_for(
-        "coagflow::fluid_viscous_apply", Kokkos::RangePolicy<ExecSpace>(0, size()), KOKKOS_LAMBDA(int idx) {
-          const int k = idx % gr.n, q = idx / gr.n;
-          const int j = q % ny, i = q / ny;
-          int nb[6];
-          gr.neighbours(i, j, k, ny, nb);
-          Real r = cf(idx, 0) * in(idx);
-          for (int m = 0; m < 6; ++m) r -= cf(idx, 1 + m) * in(nb[m]);
-          out(idx) = r;
-        });
+        "coagflow::fluid_viscous_apply", Kokkos::RangePolicy<ExecSpace>(0, size()),
+        KOKKOS_LAMBDA(int idx) { out(idx) = op.row(idx, in); });
   }
 };
 
@@ -196,19 +202,14 @@ struct PressureOperator {
         });
   }
 
+  KOKKOS_INLINE_FUNCTION int size() const { return g.cells(); }
+  KOKKOS_INLINE_FUNCTION Real row(int idx, const RealView& in) const { return stencil_row(g, coef, g.n, idx, in); }
+
   void apply(const RealView& in, const RealView& out) const {
-    const Grid gr = g;
-    const StencilView cf = coef;
+    const PressureOperator op = *this;
     Kokkos::parallel_for(
-        "coagflow::fluid_pressure_apply", Kokkos::RangePolicy<ExecSpace>(0, g.cells()), KOKKOS_LAMBDA(int idx) {
-          const int k = idx % gr.n, q = idx / gr.n;
-          const int j = q % gr.n, i = q / gr.n;
-          int nb[6];
-          gr.neighbours(i, j, k, gr.n, nb);
-          Real r = cf(idx, 0) * in(idx);
-          for (int m = 0; m < 6; ++m) r -= cf(idx, 1 + m) * in(nb[m]);
-          out(idx) = r;
-        });
+        "coagflow::fluid_pressure_apply", Kokkos::RangePolicy<ExecSpace>(0, size()),
+        KOKKOS_LAMBDA(int idx) { out(idx) = op.row(idx, in); });
   }
 };
 

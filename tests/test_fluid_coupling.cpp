@@ -69,6 +69,51 @@ TEST(FluidCoupling, GaussianVolumeFractionConservesParticleVolume) {
   EXPECT_NEAR(s1, 4.0 / 3.0 * kPi * std::pow(rad[1], 3), 1e-12 * s1);
 }
 
+namespace {
+// The Gaussian with its two wall mirrors, cut at `cutoff`, summed directly
+// over every periodic image of the cell within reach: the definition the
+// separable deposition must reproduce.
+std::vector<double> direct_gaussian_phi(const Grid& g, const Vec3& p, double radius, double sigma, double cutoff) {
+  const int reach = int(std::floor(cutoff / double(g.dx))) + 1;
+  std::vector<double> w(size_t(g.cells()), 0.0);
+  auto kern = [&](double r2) { return r2 <= cutoff * cutoff ? std::exp(-r2 / (2 * sigma * sigma)) : 0.0; };
+  const int ic = int(std::floor(p.x / g.dx)), kc = int(std::floor(p.z / g.dx));
+  double sum = 0;
+  for (int ci = ic - reach; ci <= ic + reach; ++ci)
+    for (int cj = 0; cj < g.n; ++cj)
+      for (int ck = kc - reach; ck <= kc + reach; ++ck) {
+        const double dx = (ci + 0.5) * g.dx - p.x, dz = (ck + 0.5) * g.dx - p.z, yc = (cj + 0.5) * g.dx;
+        const double h2 = dx * dx + dz * dz;
+        const double d0 = yc - p.y, d1 = yc + p.y, d2 = yc - (2 * double(g.L) - p.y);
+        const double wc = kern(h2 + d0 * d0) + kern(h2 + d1 * d1) + kern(h2 + d2 * d2);
+        w[size_t(g.cell(ci, cj, ck))] += wc;
+        sum += wc;
+      }
+  const double scale = 4.0 / 3.0 * kPi * radius * radius * radius / g.cell_volume() / sum;
+  for (double& x : w) x *= scale;
+  return w;
+}
+}  // namespace
+
+TEST(FluidCoupling, SeparableGaussianMatchesTheDirectKernelSum) {
+  Scale s;
+  for (int n : {5, 12}) {  // 5: the kernel's reach wraps around the whole period
+    FluidSolver f(params_for(s, n, s.G * s.L));
+    const double rad = f.dx() / 2.5, sigma = f.dx();
+    for (const Vec3& p : awkward_positions(s.L, f.dx())) {
+      f.deposit_volume_fraction(make_particles({p}, {rad}));
+      const auto phi = host(f.fields().phi);
+      const auto ref = direct_gaussian_phi(f.grid(), p, rad, sigma, 3 * sigma);
+      double peak = 0, err = 0;
+      for (size_t c = 0; c < ref.size(); ++c) {
+        peak = std::max(peak, ref[c]);
+        err = std::max(err, std::fabs(phi[c] - ref[c]));
+      }
+      EXPECT_LT(err, 1e-13 * peak) << "n " << n << " at (" << p.x << ", " << p.y << ", " << p.z << ")";
+    }
+  }
+}
+
 TEST(FluidCoupling, CicReactionConservesMomentum) {
   Scale s;
   FluidSolver f(params_for(s, 10, s.G * s.L));
@@ -128,7 +173,7 @@ TEST(FluidCoupling, StaggeredSamplerIsExactForTrilinearFields) {
       for (int k = 0; k < g.n; ++k) h(g.yface(i, j, k)) = f3((i + 0.5) * g.dx, j * g.dx, (k + 0.5) * g.dx);
   Kokkos::deep_copy(data, h);
   StaggeredSampler s;
-  s.g = g; s.data = data; s.offset_x = 0.5; s.offset_z = 0.5; s.rows_on_walls = true;
+  s.g = g; s.data = data; s.half_x = true; s.half_z = true; s.rows_on_walls = true;
   // Points between the first and last x/z nodes, at all heights.
   std::vector<Vec3> pts = {Vec3(0.07, 0.0, 0.9), Vec3(0.5, 0.33, 0.21), Vec3(0.93, 1.0, 0.07), Vec3(0.61, 0.999, 0.5)};
   Kokkos::View<Real*, Kokkos::HostSpace> out("out", pts.size());

@@ -121,6 +121,7 @@ TEST(SceneIo, MalformedScenesAreRejectedNamingTheKey) {
       {"[flow]\ncoupling = \"both\"\n", "flow.coupling", "\"two-way\""},
       {"[flow]\nshear_rate = -1\n", "flow.shear_rate", ">= 0"},
       {"[flow]\ncell_size = 20\n", "flow.cell_size", "need >= 4"},
+      {"[flow]\nkernel_width = 4\n", "flow.kernel_width", "(0, 3.5]"},
       {"[time]\nintegrator = \"rk4\"\n", "time.integrator", "\"explicit\""},
       {"[time]\ndt = 0\n", "time.dt", "> 0"},
       {"[time]\nend_tGphi = 0\n", "time.end_tGphi", "both 0"},
