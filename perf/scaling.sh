@@ -9,8 +9,11 @@
 #    fitted on it.
 #  - wall_ns: wall time per particle-step from the run's last output row
 #    (pure stepping + one cluster analysis), which needs an idle machine.
-# S = max(MIN_STEPS, PS_TARGET / N) (two-way: a multiple of 2000 particle
-# steps = 2 fluid steps). Writes OUT/scaling.csv and OUT/scaling.png, prints
+# S = max(MIN_STEPS, PS_TARGET / N). Two-way: the fluid steps after every
+# block of B particle steps (B = 1000 here) and after the last, partial one,
+# so a 1-step run holds one fluid step and a run of S = k B + 1 steps k + 1:
+# their difference is exactly k blocks, and the cost per particle-step
+# carries the fluid at its real rate (1 fluid step per B particle steps). Writes OUT/scaling.csv and OUT/scaling.png, prints
 # the table and the fitted exponent alpha (time per step ~ N^alpha, 1e4-1e6).
 #   perf/scaling.sh [BUILD_DIR]   env: OUT=dir PS_TARGET=1e7 MIN_STEPS=40
 #     NS="1000 10000 100000 1000000" TWO_WAY_MAX=100000 THREADS="1 2"
@@ -28,6 +31,8 @@ threads_list=${THREADS:-"1 2"}
 mkdir -p "$out"
 [ -x "$exe" ] || { echo "no $exe: build coagflow first" >&2; exit 1; }
 : > "$out/base.toml"   # the defaults are the paper's base case
+# particle steps per fluid step of the two-way runs
+block=$("$exe" check "$out/base.toml" --set flow.coupling='"two-way"' | awk '/particle steps per fluid step/{print $NF}')
 csv=$out/scaling.csv
 echo "coupling,threads,N,steps,cpu_ns,wall_ns" > "$csv"
 export OMP_PROC_BIND=false OMP_PLACES=threads
@@ -42,7 +47,7 @@ print("%.4f %.4f %d" % (time.time() - t, u.ru_utime + u.ru_stime, rc))' "$@"
 
 run_one() {  # coupling threads N
   local coupling=$1 threads=$2 n=$3 steps
-  steps=$(/usr/bin/python3 -c "s=max($min_steps,int(float('$ps_target')/$n));print(s if '$coupling'=='one-way' else max(2000,2000*round(s/2000)))")
+  steps=$(/usr/bin/python3 -c "s=max($min_steps,int(float('$ps_target')/$n));b=$block;print(s if '$coupling'=='one-way' else b*max(1,round(s/b))+1)")
   local half_tgphi; half_tgphi=$(/usr/bin/python3 -c "print($steps/2*1e-10*1e5*0.09)")
   local dir=$out/run_${coupling}_t${threads}_n$n
   local common=(--force --set scene.n_particles=$n --set flow.coupling="\"$coupling\""
@@ -58,7 +63,12 @@ rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["steps_per_s"] not in 
 coupling, threads, n, steps = sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5])
 cpu1, cpuS = float(sys.argv[6].split()[1]), float(sys.argv[7].split()[1])
 cpu_ns = 1e9 * (cpuS - cpu1) / ((steps - 1) * n)
-wall_ns = 1e9 / (float(rows[-1]["steps_per_s"]) * n) if rows else float("nan")
+# The rate over the last output interval, unless that interval is the short
+# tail of a two-way run (its last step and fluid step): then the one before.
+row = rows[-1] if rows else None
+if len(rows) >= 2 and int(rows[-1]["step"]) - int(rows[-2]["step"]) < 10:
+    row = rows[-2]
+wall_ns = 1e9 / (float(row["steps_per_s"]) * n) if row else float("nan")
 print("%s,%s,%d,%d,%.4g,%.4g" % (coupling, threads, n, steps, cpu_ns, wall_ns))
 PY
   tail -n 1 "$csv"

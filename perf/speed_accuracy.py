@@ -13,12 +13,14 @@ Errors are against the run `ref` over the tGphi range both runs cover:
 `ref_seed2` (same settings, another seed) gives the chaotic seed-to-seed spread
 that any variant is judged against: the trajectories diverge, so errors below
 that spread are not distinguishable from noise.
+All runs are two-way coupled except `one_way` and `preset_fast_one_way`;
+`base` carries the accurate preset's numerics, `preset_fast` the fast
+preset's, and both are also compared with each other (the presets' claim).
 Precision runs (`float*`, from FLOAT_EXE) are also compared with their double
-twin at the same knobs (float vs base, float_2e-10 vs dt_2e-10, float_ref vs
-ref, float_fast vs preset_fast, float_two_way vs two_way), which isolates the
-rounding error; `tol_float_floor` is double at the implicit tolerance that a
-float build raises 1e-10 to (16 float epsilons), so float vs tol_float_floor
-leaves only the rounding.
+twin at the same knobs (float vs base, float_ref vs ref, float_fast vs
+preset_fast), which isolates the rounding error; `tol_float_floor` is double
+at the implicit tolerance that a float build raises 1e-10 to (16 float
+epsilons), so float vs tol_float_floor leaves only the rounding.
 """
 import csv, json, math, sys, os
 
@@ -95,12 +97,18 @@ for name, knob, cpu, _sets in runs:
 spread = errors(data["ref_seed2"], ref)
 
 
+def steady_eta(d):
+    """Mean eta_r over the last 30 % of the rows (two-way runs only)."""
+    xs = d["eta"]
+    k = max(1, int(0.3 * len(xs)))
+    return sum(xs[-k:]) / k
+
+
 def eta_err(v, r):
-    """Relative error of the mean eta_r over the last 30 % of the rows (two-way runs only)."""
+    """Relative error of the steady eta_r (two-way runs only)."""
     if not v["eta"] or not r["eta"]:
         return None
-    k = lambda xs: sum(xs[-max(1, int(0.3 * len(xs))):]) / max(1, int(0.3 * len(xs)))
-    return abs(k(v["eta"]) - k(r["eta"])) / k(r["eta"])
+    return abs(steady_eta(v) - steady_eta(r)) / steady_eta(r)
 
 
 
@@ -108,16 +116,17 @@ def pct(x):
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.1f}%"
 
 
-lines = ["| run | knob changed | CPU s / sim µs | vs base | ⟨R_g⟩(t) RMS rel | n_p(t) RMS / N | steady ⟨R_g⟩ | steady n_p | t_c(N/100) | steady η_r vs two_way | range tGφ | status |",
+lines = ["| run | knob changed | CPU s / sim µs | vs base | ⟨R_g⟩(t) RMS rel | n_p(t) RMS / N | steady ⟨R_g⟩ | steady n_p | t_c(N/100) | steady η_r | range tGφ | status |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for name, knob, cost, e, d in table:
     st = "ok" if d["status"] == "finished" else d["status"][:40]
     if e is None:
-        lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | – | – | – | – | – | – | 0–{d['t'][-1]:.2f} | {st} |")
+        eta = f"η_r {steady_eta(d):.3f}" if d["eta"] else "–"
+        lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | – | – | – | – | – | {eta} | 0–{d['t'][-1]:.2f} | {st} |")
         continue
     lines.append(f"| {name} | {knob} | {cost:.2f} | {base_cost / cost:.2f}× | {pct(e['rg_t'])} | {pct(e['np_t'])} | "
                  f"{pct(e['rg_s'])} | {pct(e['np_s'])} | {pct(e['tc'])} | "
-                 f"{pct(eta_err(d, data['two_way'])) if 'two_way' in data and name != 'two_way' else ('–' if not d['eta'] else 'η_r ' + format(sum(d['eta'][-9:]) / len(d['eta'][-9:]), '.3f'))} | 0–{e['t_max']:.2f} | {st} |")
+                 f"{pct(eta_err(d, ref)) if d['eta'] and ref['eta'] else '–'} | 0–{e['t_max']:.2f} | {st} |")
 r = ref
 lines.append("")
 lines.append(f"Reference (`ref`): steady ⟨R_g⟩ = {sum(r['rg'][-int(0.3*len(r['rg'])):]) / int(0.3*len(r['rg'])):.4g} m, "
@@ -153,29 +162,58 @@ try:
 except ImportError as exc:
     print("no matplotlib:", exc)
 
-# The presets against each other: `two_way` is the accurate preset's numerics
-# on the study scene; `preset_fast*` the fast preset's.
+# The presets against each other: `base` is the accurate preset's numerics
+# on the study scene, `preset_fast*` the fast presets'.
 c = {name: cost for name, _k, cost, _e, _d in table}
-if "two_way" in data:
-    e = errors(data["two_way"], ref)
-    msg = (f"two_way (= accurate) vs ref (one-way, dt 5e-11): ⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, "
-           f"steady ⟨R_g⟩ {pct(e['rg_s'])}, steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
-    print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
-    for fast in ("preset_fast", "preset_fast_two_way"):
+if "base" in data:
+    for fast in ("preset_fast", "preset_fast_one_way"):
         if fast not in data:
             continue
-        for label in ("two_way", "ref"):
+        for label in ("base", "ref"):
             e = errors(data[fast], data[label])
-            msg = (f"{fast} vs {label}: {c['two_way'] / c[fast]:.2f}× cheaper than accurate (two_way); "
+            eta = eta_err(data[fast], data[label])
+            msg = (f"{fast} vs {label}: {c['base'] / c[fast]:.2f}× cheaper than accurate (base); "
                    f"⟨R_g⟩(t) {pct(e['rg_t'])}, n_p(t) {pct(e['np_t'])}, steady ⟨R_g⟩ {pct(e['rg_s'])}, "
-                   f"steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}")
+                   f"steady n_p {pct(e['np_s'])}, t_c {pct(e['tc'])}, steady η_r {pct(eta)}")
             print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
+
+# The presets' cost ratio from the alternating runs (ratios.tsv: rounds of
+# base, then each preset): the median over the rounds of base / preset in
+# the same round, which the machine's drift over minutes does not bias.
+ratio_file = os.path.join(out, "ratios.tsv")
+if os.path.exists(ratio_file):
+    rounds, by = [], {}
+    for line in open(ratio_file):
+        if not line.strip():
+            continue
+        name, cpu = line.split("\t")
+        if name == "base":
+            rounds.append({})
+        if rounds:
+            rounds[-1][name] = float(cpu)
+        by.setdefault(name, []).append(float(cpu))
+
+    def median(xs):
+        xs = sorted(xs)
+        k = len(xs)
+        return 0.5 * (xs[(k - 1) // 2] + xs[k // 2])
+
+    parts = [f"{k} {', '.join(f'{x:.2f}' for x in v)}" for k, v in by.items()]
+    ratios = []
+    for k in by:
+        if k == "base":
+            continue
+        rs = [r["base"] / r[k] for r in rounds if "base" in r and k in r]
+        if rs:
+            ratios.append(f"base/{k} = {median(rs):.2f}× (per round: {', '.join(f'{x:.2f}' for x in rs)})")
+    msg = ("Side by side (alternating runs, CPU s per run, in order): " + "; ".join(parts) +
+           ". Median over the rounds of the cost ratio: " + "; ".join(ratios))
+    print(msg); open(os.path.join(out, "table.md"), "a").write("\n" + msg + "\n")
 
 # Precision: each float run against its double twin (same knobs, same seed).
 # tol_float_floor: double at the implicit tolerance a float build is raised to.
 TWINS = [("float", "base"), ("float", "tol_float_floor"), ("tol_float_floor", "base"),
-         ("float_2e-10", "dt_2e-10"), ("float_ref", "ref"), ("float_fast", "preset_fast"),
-         ("float_two_way", "two_way")]
+         ("float_ref", "ref"), ("float_fast", "preset_fast")]
 for fl, dbl in TWINS:
     if fl not in data or dbl not in data:
         continue

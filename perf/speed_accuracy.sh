@@ -6,11 +6,14 @@
 # Env: COAGFLOW (binary, default build/openmp/coagflow), END (end_tGphi, default 1.0),
 #      EXPLICIT_END (end_tGphi of the explicit-integrator run, default 0.3),
 #      FLOAT_EXE (a COAGFLOW_SINGLE_PRECISION=ON build, e.g. build/float/coagflow:
-#        adds the precision variants float, float_2e-10, float_ref, float_fast,
-#        float_two_way, and tol_float_floor (double at the float build's tolerance);
+#        adds the precision variants float, float_ref, float_fast, and
+#        tol_float_floor (double at the float build's tolerance);
 #        build it from the same sources as COAGFLOW so only the precision differs),
+#      REPS (runs per variant, the cheapest counts; default 1),
+#      RATIO_REPS (alternating runs of base and the presets for their cost
+#        ratio; default 3, 0 skips),
 #      ONLY (space-separated run names: run just these, e.g.
-#        ONLY="ref ref_seed2 base float float_2e-10"; ref and ref_seed2 are
+#        ONLY="ref ref_seed2 base float float_ref"; ref and ref_seed2 are
 #        always needed by the table).
 # Cost is CPU time (user+sys) on ONE OpenMP thread, so a busy second core
 # does not distort it.
@@ -24,7 +27,8 @@ export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive OMP_PROC_BIND=false
 mkdir -p "$OUT"
 SCENE="$OUT/study_scene.toml"
 cat > "$SCENE" <<TOML
-# Study scene: small, fast bulk coagulation (quickstart-like), one-way, dt = 1e-10.
+# Study scene: small bulk coagulation (quickstart-like) with all the physics:
+# two-way coupled fluid, implicit hydrodynamics, dt = 1e-10 (= the accurate preset).
 [scene]
 n_particles = 300
 volume_fraction = 0.09
@@ -37,7 +41,7 @@ surface_potential = 0.0
 lower = "repulsive"
 [flow]
 shear_rate = 1e6
-coupling = "one-way"
+coupling = "two-way"
 [time]
 dt = 1e-10
 end_tGphi = $END
@@ -63,9 +67,14 @@ run() {
   else
     echo "== $name: $*"
     "$exe" check "$SCENE" "${sets[@]}" > /dev/null
-    /usr/bin/time -f "%U %S" -o "$OUT/$name.time" \
-      "$exe" run "$SCENE" -o "$OUT/$name" --force "${sets[@]}" > "$OUT/$name.log" 2>&1 || true
-    cpu=$(awk '{print $1+$2}' "$OUT/$name.time"); echo "$cpu" > "$OUT/$name/cpu_s"
+    local rep best=""
+    for rep in $(seq "${REPS:-1}"); do  # the cheapest of REPS identical runs: the machine is shared
+      /usr/bin/time -f "%U %S" -o "$OUT/$name.time" \
+        "$exe" run "$SCENE" -o "$OUT/$name" --force "${sets[@]}" > "$OUT/$name.log" 2>&1 || true
+      cpu=$(awk '{print $1+$2}' "$OUT/$name.time")
+      best=$(/usr/bin/python3 -c "print(min(float('$cpu'), float('${best:-inf}')))")
+    done
+    cpu=$best; echo "$cpu" > "$OUT/$name/cpu_s"
   fi
   printf '%s\t%s\t%s\t%s\n' "$name" "$knob" "$cpu" "$*" >> "$OUT/runs.tsv"
 }
@@ -73,9 +82,12 @@ run() {
 # References: dt halved; two seeds show the chaotic seed-to-seed spread.
 run ref        "reference dt=5e-11"           time.dt=5e-11
 run ref_seed2  "reference dt=5e-11, seed 2"   time.dt=5e-11 scene.seed=2
-# One knob at a time (base: dt 1e-10, implicit, skin 0.1, rebuild 0, lub on, dlvo 1e-6, one-way).
-run base            "time.dt=1e-10 (base)"
-run dt_2e-10        "time.dt=2e-10"                  time.dt=2e-10   # 4e-10 exceeds the implicit stable step (2.03e-10)
+# One knob at a time from the accurate preset's numerics (base: two-way, dt 1e-10,
+# implicit tolerance 1e-10, skin 0.1, rebuild 0, lubrication on, dlvo 1e-6,
+# 100 fluid steps per shear time, fluid solver tolerance 1e-8).
+run base            "time.dt=1e-10 (base = accurate)"
+run dt_2e-10        "time.dt=2e-10"                  time.dt=2e-10
+run dt_4e-10        "time.dt=4e-10"                  time.dt=4e-10   # 5 steps per hydration period; Verlet-stable below period/pi = 6.5e-10
 run skin_0.05       "time.skin=0.05"                 time.skin=0.05
 run skin_0.3        "time.skin=0.3"                  time.skin=0.3
 run rebuild_20      "time.rebuild_every=20"          time.rebuild_every=20
@@ -83,15 +95,18 @@ run lub_off         "lubrication.enabled=false"      lubrication.enabled=false
 run dlvo_1e-3       "particles.dlvo_cutoff=1e-3"     particles.dlvo_cutoff=1e-3
 run dlvo_1e-4       "particles.dlvo_cutoff=1e-4"     particles.dlvo_cutoff=1e-4
 run tol_1e-6        "time.implicit_tolerance=1e-6"   time.implicit_tolerance=1e-6
+run tol_1e-5        "time.implicit_tolerance=1e-5"   time.implicit_tolerance=1e-5
+run fluid_tol_1e-6  "flow.solver_tolerance=1e-6"     flow.solver_tolerance=1e-6
 run explicit_2e-11  "time.integrator=explicit, dt=2e-11 (short run)" \
                     time.integrator=explicit time.dt=2e-11 time.end_tGphi=$EXPLICIT_END
-run two_way         "flow.coupling=two-way"          flow.coupling=two-way
-run two_way_fs50    "two-way, fluid_steps_per_shear_time=50"  flow.coupling=two-way time.fluid_steps_per_shear_time=50
-run two_way_fs200   "two-way, fluid_steps_per_shear_time=200" flow.coupling=two-way time.fluid_steps_per_shear_time=200
-# The presets' numerics on the study scene (`two_way` above is the accurate preset's).
-FAST="time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-6"
-run preset_fast         "preset fast (one-way)"  $FAST
-run preset_fast_two_way "fast knobs with two-way coupling" $FAST flow.coupling=two-way
+run one_way         "flow.coupling=one-way"          flow.coupling=one-way
+run fs50            "time.fluid_steps_per_shear_time=50"  time.fluid_steps_per_shear_time=50
+run fs200           "time.fluid_steps_per_shear_time=200" time.fluid_steps_per_shear_time=200
+# The presets (examples/presets/): `base` is accurate's numerics on the study scene.
+FAST="time.dt=4e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
+FAST_ONE_WAY="flow.coupling=one-way time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-6"
+run preset_fast         "preset fast"          $FAST
+run preset_fast_one_way "preset fast_one_way"  $FAST_ONE_WAY
 # Precision: the same knobs with a single-precision build (Real = float for the
 # particle and fluid state; positions absolute). Mixed precision (positions in
 # double or relative coordinates, forces in float) is not implemented.
@@ -100,9 +115,25 @@ run preset_fast_two_way "fast knobs with two-way coupling" $FAST flow.coupling=t
 if [ -n "${FLOAT_EXE:-}" ]; then
   run tol_float_floor "double, implicit_tolerance=1.9e-6 (float's floor)" time.implicit_tolerance=1.9e-6
   RUN_EXE=$FLOAT_EXE run float       "precision float (dt=1e-10)"
-  RUN_EXE=$FLOAT_EXE run float_2e-10 "precision float, dt=2e-10"   time.dt=2e-10
   RUN_EXE=$FLOAT_EXE run float_ref   "precision float, dt=5e-11"   time.dt=5e-11
   RUN_EXE=$FLOAT_EXE run float_fast  "precision float + preset fast knobs" $FAST
-  RUN_EXE=$FLOAT_EXE run float_two_way "precision float, two-way coupling" flow.coupling=two-way
+fi
+# The presets' cost ratio, measured side by side: the table's costs come
+# from runs minutes apart on a shared machine, so base and the presets are
+# also run alternately RATIO_REPS times (default 3; 0 skips), and
+# speed_accuracy.py reports the ratios of the medians.
+if [ "${RATIO_REPS:-3}" -gt 0 ]; then
+  : > "$OUT/ratios.tsv"
+  for rep in $(seq "${RATIO_REPS:-3}"); do
+    for spec in "base|" "preset_fast|$FAST" "preset_fast_one_way|$FAST_ONE_WAY"; do
+      name=${spec%%|*}
+      sets=()
+      for s in ${spec#*|}; do sets+=(--set "$s"); done
+      echo "== side by side $rep: $name"
+      /usr/bin/time -f "%U %S" -o "$OUT/side_by_side.time" \
+        "$BIN" run "$SCENE" -o "$OUT/side_by_side" --force "${sets[@]}" > /dev/null 2>&1 || true
+      printf '%s\t%s\n' "$name" "$(awk '{print $1+$2}' "$OUT/side_by_side.time")" >> "$OUT/ratios.tsv"
+    done
+  done
 fi
 /usr/bin/python3 perf/speed_accuracy.py "$OUT"
