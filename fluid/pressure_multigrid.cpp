@@ -1,7 +1,7 @@
 #include "fluid/pressure_multigrid.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -102,6 +102,39 @@ void dense_solve(const Kokkos::View<Real**, Kokkos::LayoutRight, MemSpace>& inve
 
 }  // namespace detail
 
+namespace {
+// Inverse of a small dense SPD matrix (row-major, m x m) by Cholesky,
+// A = L L^T, then A^-1 = L^-T L^-1 column by column. Host only, m <= 64.
+std::vector<double> spd_inverse(std::vector<double> a, int m) {
+  for (int j = 0; j < m; ++j) {
+    double d = a[size_t(j) * m + j];
+    for (int k = 0; k < j; ++k) d -= a[size_t(j) * m + k] * a[size_t(j) * m + k];
+    if (!(d > 0)) throw std::runtime_error("coagflow::fluid: coarsest multigrid operator is not positive definite");
+    const double ljj = std::sqrt(d);
+    a[size_t(j) * m + j] = ljj;
+    for (int i = j + 1; i < m; ++i) {
+      double s = a[size_t(i) * m + j];
+      for (int k = 0; k < j; ++k) s -= a[size_t(i) * m + k] * a[size_t(j) * m + k];
+      a[size_t(i) * m + j] = s / ljj;
+    }
+  }
+  std::vector<double> inv(size_t(m) * m, 0.0), y(static_cast<size_t>(m), 0.0);
+  for (int c = 0; c < m; ++c) {
+    for (int i = 0; i < m; ++i) {  // L y = e_c
+      double s = i == c ? 1.0 : 0.0;
+      for (int k = 0; k < i; ++k) s -= a[size_t(i) * m + k] * y[size_t(k)];
+      y[size_t(i)] = s / a[size_t(i) * m + i];
+    }
+    for (int i = m - 1; i >= 0; --i) {  // L^T x = y
+      double s = y[size_t(i)];
+      for (int k = i + 1; k < m; ++k) s -= a[size_t(k) * m + i] * inv[size_t(k) * m + c];
+      inv[size_t(i) * m + c] = s / a[size_t(i) * m + i];
+    }
+  }
+  return inv;
+}
+}  // namespace
+
 PressureMultigrid::PressureMultigrid(int n) : fine_n_(n) {
   if (n <= kCoarsestCells)
     throw std::invalid_argument("coagflow::fluid: multigrid needs more than " + std::to_string(kCoarsestCells) +
@@ -142,22 +175,23 @@ void PressureMultigrid::prepare(const StencilView& fine_coef, const RealView& fi
   const MultigridLevel& C = levels_.back();
   const int m = C.g.cells();
   auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), C.coef);
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, m);
+  std::vector<double> A(size_t(m) * m, 0.0);
   double diag_max = 0;
   for (int c = 0; c < m; ++c) {
     int i, j, k;
     C.g.decode_cell(c, i, j, k);
     int nb[6];
     C.g.neighbours(i, j, k, C.g.n, nb);
-    A(c, c) += double(h(c, 0));
-    for (int q = 0; q < 6; ++q) A(c, nb[q]) -= double(h(c, 1 + q));
+    A[size_t(c) * m + c] += double(h(c, 0));
+    for (int q = 0; q < 6; ++q) A[size_t(c) * m + nb[q]] -= double(h(c, 1 + q));
     diag_max = std::max(diag_max, double(h(c, 0)));
   }
-  A.array() += (diag_max > 0 ? diag_max : 1.0) / m;
-  const Eigen::MatrixXd inv = A.ldlt().solve(Eigen::MatrixXd::Identity(m, m));
+  const double pin = (diag_max > 0 ? diag_max : 1.0) / m;
+  for (double& a : A) a += pin;
+  const std::vector<double> inv = spd_inverse(A, m);
   auto hinv = Kokkos::create_mirror_view(coarsest_inverse_);
   for (int r = 0; r < m; ++r)
-    for (int c = 0; c < m; ++c) hinv(r, c) = Real(inv(r, c));
+    for (int c = 0; c < m; ++c) hinv(r, c) = Real(inv[size_t(r) * m + c]);
   Kokkos::deep_copy(coarsest_inverse_, hinv);
 }
 
