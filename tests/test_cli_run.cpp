@@ -140,3 +140,22 @@ TEST_F(Cli, ResumedRunEndsInTheStateOfAnUninterruptedOne) {
   EXPECT_LE(split.size(), whole.size() + 1);
   EXPECT_TRUE(split.count(300)) << "the first part's last row";
 }
+
+// The shipped scene files (quickstart, presets, the paper's base scenes) stay
+// valid as the keys evolve; sweep files (a `base = ...` line) are run by
+// `coagflow sweep` and checked through their base scene.
+TEST_F(Cli, EveryShippedSceneFileChecks) {
+  int checked = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(std::string(COAGFLOW_SOURCE_DIR) + "/examples")) {
+    if (entry.path().extension() != ".toml") continue;
+    std::ifstream in(entry.path());
+    std::string line;
+    bool sweep = false;
+    while (std::getline(in, line)) sweep = sweep || line.rfind("base =", 0) == 0;
+    if (sweep) continue;
+    std::string err;
+    EXPECT_EQ(run("check " + entry.path().string(), &err), 0) << entry.path() << ": " << err;
+    ++checked;
+  }
+  EXPECT_GE(checked, 5);  // quickstart, three presets, the paper's base scenes
+}
