@@ -116,6 +116,10 @@ DerivedScales derive_scales(const Scene& s) {
       {"0.1 x hydration period (wall)", 0.1 * d.hydration_period},
   };
   d.dt_stable_implicit = smallest_step(contact_limits, 3, &d.implicit_limit_by);
+  // 0.1 T is an accuracy rule; a spring integrated explicitly (velocity
+  // Verlet / the implicit integrator's contact forces) is unstable only
+  // beyond omega dt = 2, dt = T/pi. The `fast` preset runs between the two.
+  d.dt_bound_implicit = d.dt_stable_implicit * 10 / std::acos(-1.0);
   const StepCandidate explicit_limits[] = {
       contact_limits[0],
       contact_limits[1],
@@ -208,6 +212,7 @@ std::string format_scales(const DerivedScales& d) {
   row(out, "explicit viscous limit of the grid", d.viscous_explicit_limit, "s", "dx^2 rho_f / (6 eta_f)");
   row(out, "stable step, explicit integrator", d.dt_stable_explicit, "s", "set by " + d.explicit_limit_by);
   row(out, "stable step, implicit integrator", d.dt_stable_implicit, "s", "set by " + d.implicit_limit_by);
+  row(out, "stability bound, implicit integrator", d.dt_bound_implicit, "s", "T / pi of the same oscillation");
   row(out, "explicit step inside clusters", d.dt_explicit_cluster, "s", "2 / (6-bond lubrication rate)");
   row(out, "simulated end time", d.end_time, "s");
   row(out, "particle steps (estimate)", d.steps_estimate, "");

@@ -113,6 +113,7 @@ struct DerivedScales {
   std::string explicit_limit_by;          // which scale sets it
   double dt_stable_implicit = 0;          // s, the same for the implicit integrator (contacts only)
   std::string implicit_limit_by;
+  double dt_bound_implicit = 0;           // s, T/pi of the same oscillation: beyond it the spring itself is unstable
   double dt_explicit_cluster = 0;         // s, 2 / lubrication_rate_cluster (explicit, inside clusters)
   double end_time = 0;                    // s, the first of end_time and end_tGphi / (G phi); infinite if neither
   double steps_estimate = 0;              // end_time / dt, capped by max_steps

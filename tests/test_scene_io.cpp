@@ -360,6 +360,7 @@ TEST(DerivedScales, ExplicitStepIsSetByTheFastestProcess) {
   EXPECT_NE(d.explicit_limit_by.find("lubrication rate (wall)"), std::string::npos);
   // The implicit integrator is limited by the contacts only: hydration here.
   EXPECT_DOUBLE_EQ(d.dt_stable_implicit, 0.1 * d.hydration_period);
+  EXPECT_NEAR(d.dt_bound_implicit, d.hydration_period / kPi, 1e-12 * d.hydration_period);
   EXPECT_LE(d.dt_stable_explicit, d.dt_stable_implicit);
   // The paper's dt = 1e-10 s is unstable explicitly at the wall (§8).
   EXPECT_LT(d.dt_stable_explicit, 1e-10);
