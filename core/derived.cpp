@@ -130,6 +130,14 @@ DerivedScales derive_scales(const Scene& s) {
       {"2 x rotational relaxation", 2 * d.rotational_relaxation},
   };
   d.dt_stable_explicit = smallest_step(explicit_limits, 7, &d.explicit_limit_by);
+  // The explicit integrator's hard bound: the damping limits (lambda dt < 2
+  // is already a stability limit) and T/pi of the contact oscillations.
+  const std::string oscillation_bound = "T/pi of the " + d.implicit_limit_by.substr(d.implicit_limit_by.find("x ") + 2);
+  const StepCandidate explicit_bounds[] = {
+      {oscillation_bound.c_str(), d.dt_bound_implicit},
+      explicit_limits[3], explicit_limits[4], explicit_limits[5], explicit_limits[6],
+  };
+  d.dt_bound_explicit = smallest_step(explicit_bounds, 5, &d.explicit_bound_by);
   d.dt_explicit_cluster = d.lubrication_rate_cluster > 0 ? 2 / d.lubrication_rate_cluster : inf;
 
   double end = inf;
@@ -178,6 +186,21 @@ void contact_rows(std::string& out, const ContactScales& c, const char* what) {
 }
 
 }  // namespace
+
+std::string step_size_warning(const Scene& s, const DerivedScales& d) {
+  const bool implicit = s.time.integrator == "implicit";
+  const double bound = implicit ? d.dt_bound_implicit : d.dt_bound_explicit;
+  if (!(s.time.dt > bound)) return "";
+  const std::string by = implicit ? "T/pi of the " + d.implicit_limit_by.substr(d.implicit_limit_by.find("x ") + 2)
+                                  : d.explicit_bound_by;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "warning: time.dt = %.3g s exceeds the %s integrator's stability bound %.3g s (%s); the run may "
+                "go unstable where that process acts: the recommended step is %.3g s (coagflow check shows why)",
+                s.time.dt, implicit ? "implicit" : "explicit", bound, by.c_str(),
+                implicit ? d.dt_stable_implicit : d.dt_stable_explicit);
+  return buf;
+}
 
 std::string format_scales(const DerivedScales& d) {
   std::string out;

@@ -114,6 +114,8 @@ struct DerivedScales {
   double dt_stable_implicit = 0;          // s, the same for the implicit integrator (contacts only)
   std::string implicit_limit_by;
   double dt_bound_implicit = 0;           // s, T/pi of the same oscillation: beyond it the spring itself is unstable
+  double dt_bound_explicit = 0;           // s, the explicit integrator's hard bound (damping limits, T/pi)
+  std::string explicit_bound_by;
   double dt_explicit_cluster = 0;         // s, 2 / lubrication_rate_cluster (explicit, inside clusters)
   double end_time = 0;                    // s, the first of end_time and end_tGphi / (G phi); infinite if neither
   double steps_estimate = 0;              // end_time / dt, capped by max_steps
@@ -131,5 +133,11 @@ double smallest_step(const StepCandidate* candidates, int count, std::string* wh
 
 DerivedScales derive_scales(const Scene& s);
 std::string format_scales(const DerivedScales& d);
+
+// A warning (empty if none) when time.dt exceeds the integrator's hard
+// stability bound: T/pi of the stiffest contact oscillation (implicit), or
+// the explicit stable step. The run still starts (the stability guard stops
+// it if it blows up), but the answer near that contact is not trustworthy.
+std::string step_size_warning(const Scene& s, const DerivedScales& d);
 
 }  // namespace coagflow

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/cluster_stats.hpp"
+#include "core/derived.hpp"
 #include "core/placement.hpp"
 #include "core/scene_io.hpp"
 #include "core/spatial_sort.hpp"
@@ -231,6 +232,10 @@ int Simulation::run() {
        << ip_.pair_reach_gap << " m, neighbour pairs = " << stepper_->neighbors().total_pairs() / 2
        << ", spatial sort " << (scene_.time.sort_every > 0 ? "every " + std::to_string(scene_.time.sort_every) + " steps" : "off");
   log(head.str() + (opt_.resume ? "\nresumed at step " + std::to_string(stepper_->steps()) : ""));
+  if (const std::string warning = step_size_warning(scene_, derive_scales(scene_)); !warning.empty()) {
+    log(warning);
+    std::fprintf(stderr, "coagflow: %s\n", warning.c_str());
+  }
 
   if (!opt_.resume) {
     stats_.next_output_t = 0;

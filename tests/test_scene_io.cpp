@@ -350,6 +350,26 @@ TEST(DerivedScales, SmallestStepIsTheMinimum) {
   EXPECT_TRUE(which.empty());
 }
 
+TEST(DerivedScales, StepBeyondTheStabilityBoundIsWarned) {
+  const Scene defaults = load_scene("");
+  EXPECT_EQ(step_size_warning(defaults, derive_scales(defaults)), "");  // implicit, dt 1e-10 < T/pi = 6.5e-10
+  // The fast preset's 4e-10 s is fine at 125 nm and too large at 50 nm
+  // (the hydration period scales with Rp).
+  const Scene fast125 = load_scene("", {"time.dt=4e-10"});
+  EXPECT_EQ(step_size_warning(fast125, derive_scales(fast125)), "");
+  const Scene fast50 = load_scene("", {"time.dt=4e-10", "particles.radius=50e-9"});
+  const DerivedScales d50 = derive_scales(fast50);
+  const std::string w = step_size_warning(fast50, d50);
+  EXPECT_NE(w.find("time.dt"), std::string::npos) << w;
+  EXPECT_NE(w.find("hydration"), std::string::npos) << w;
+  EXPECT_GT(4e-10, d50.dt_bound_implicit);
+  // Explicit at the paper's step: the wall lubrication rate sets the bound.
+  const Scene expl = load_scene("", {"time.integrator=\"explicit\""});
+  const std::string we = step_size_warning(expl, derive_scales(expl));
+  EXPECT_NE(we.find("explicit"), std::string::npos) << we;
+  EXPECT_NE(we.find("lubrication"), std::string::npos) << we;
+}
+
 TEST(DerivedScales, ExplicitStepIsSetByTheFastestProcess) {
   // Defaults: the wall lubrication is the fastest rate.
   const DerivedScales d = derive_scales(load_scene(""));
