@@ -132,7 +132,7 @@ struct ViscousOperator {
   RealView inverse_diagonal;
   StencilView coef;
 
-  KOKKOS_INLINE_FUNCTION int size() const { return component == 1 ? g.yfaces() : g.cells(); }
+  int size() const { return component == 1 ? g.yfaces() : g.cells(); }
   KOKKOS_INLINE_FUNCTION int rows() const { return component == 1 ? g.n + 1 : g.n; }
 
   void prepare() const {
@@ -202,7 +202,7 @@ struct PressureOperator {
         });
   }
 
-  KOKKOS_INLINE_FUNCTION int size() const { return g.cells(); }
+  int size() const { return g.cells(); }
   KOKKOS_INLINE_FUNCTION Real row(int idx, const RealView& in) const { return stencil_row(g, coef, g.n, idx, in); }
 
   void apply(const RealView& in, const RealView& out) const {
