@@ -125,6 +125,13 @@ KOKKOS_INLINE_FUNCTION Real hertz_energy(Real overlap, Real Rstar, Real Estar) {
   return Real(8.0 / 15.0) * Estar * hertz_contact_radius(overlap, Rstar) * d * d;
 }
 
+// The elastic normal contact of a pair or a wall: JKR when adhesive (gamma >
+// 0), else Hertz. Radius and force, as jkr_contact.
+KOKKOS_INLINE_FUNCTION JkrContact elastic_contact(Real overlap, bool adhesive, JkrScales s, Real Rstar, Real Estar) {
+  if (adhesive) return jkr_contact(overlap, s);
+  return JkrContact{hertz_contact_radius(overlap, Rstar), hertz_force(overlap, Rstar, Estar)};
+}
+
 // --- Normal damping ------------------------------------------------------
 
 // Tsuji's fit alpha(e) for a Hertzian dashpot with restitution e in [0, 1]

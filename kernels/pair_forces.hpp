@@ -151,15 +151,8 @@ struct PairEvaluator {
     Vec3 Ma;      // pure moments on a (twisting, rolling); -Ma on b
     Vec3 Flub;    // tangential lubrication force on a
     if (contact) {
-      Real ac, Fne;
-      if (pp.adhesive) {
-        const law::JkrContact jc = law::jkr_contact(overlap, js);
-        ac = jc.radius;
-        Fne = jc.force;
-      } else {
-        ac = law::hertz_contact_radius(overlap, Rstar);
-        Fne = law::hertz_force(overlap, Rstar, pp.Estar);
-      }
+      const law::JkrContact ec = law::elastic_contact(overlap, pp.adhesive, js, Rstar, pp.Estar);
+      const Real ac = ec.radius, Fne = ec.force;
       Fn += Fne;
       if (!pp.adhesive && pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
       const Real mstar = mass(a) * mass(b) / (mass(a) + mass(b));

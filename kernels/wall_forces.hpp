@@ -127,15 +127,8 @@ struct WallEvaluator {
         }
         if (contact) {
           s.contact = true;
-          Real ac, Fne;
-          if (jkr) {
-            const law::JkrContact jc = law::jkr_contact(overlap, js);
-            ac = jc.radius;
-            Fne = jc.force;
-          } else {
-            ac = law::hertz_contact_radius(overlap, Ri);
-            Fne = law::hertz_force(overlap, Ri, wp.Estar);
-          }
+          const law::JkrContact ec = law::elastic_contact(overlap, jkr, js, Ri, wp.Estar);
+          const Real ac = ec.radius, Fne = ec.force;
           Fn += Fne;
           if (!jkr && wp.hamaker > 0) Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
           const Real etaN = pp.damping ? law::normal_damping_coefficient(pp.restitution, mass(i), ac, wp.Estar) : Real(0);

@@ -294,3 +294,19 @@ TEST(FastCubeRoot, WithinOneUlpOfTheRoot) {
     EXPECT_EQ(coagflow::math::cbrt(x), std::cbrt(x)) << x;
   EXPECT_TRUE(std::isnan(coagflow::math::cbrt(NAN)));
 }
+
+TEST(ElasticContact, IsJkrWhenAdhesiveAndHertzOtherwise) {
+  const JkrScales s = paper_scales();
+  const Real Rstar = Real(kRp / 2), Estar = Real(effective_young(kE, kNu, kE, kNu));
+  for (const double f : {-0.9, -0.3, 0.0, 0.5, 3.0}) {
+    const Real d = Real(f * s.deltaC);
+    const JkrContact a = elastic_contact(d, true, s, Rstar, Estar), j = jkr_contact(d, s);
+    EXPECT_EQ(a.radius, j.radius);
+    EXPECT_EQ(a.force, j.force);
+    const JkrContact h = elastic_contact(d, false, s, Rstar, Estar);
+    EXPECT_EQ(h.radius, hertz_contact_radius(d, Rstar));
+    EXPECT_EQ(h.force, hertz_force(d, Rstar, Estar));
+    if (f <= 0) EXPECT_EQ(h.force, Real(0));  // Hertz has no tension
+    if (f < 0) EXPECT_LT(a.force, Real(0));   // JKR holds on in tension
+  }
+}
