@@ -117,7 +117,7 @@ ClusterSummary summarise_clusters(const ClusterTable& t) {
 }
 
 ClusterSummary analyse_clusters(const Particles& P, const ContactStore& C, Box box, IntView labels,
-                                IntView wall_attached, ClusterTable& table, VecView unwrapped) {
+                                IntView wall_attached, ClusterTable& table, PosView unwrapped) {
   const int n = P.n;
   if (int(labels.extent(0)) < n || int(wall_attached.extent(0)) < n)
     throw std::invalid_argument("analyse_clusters: labels and wall_attached need P.n entries");
@@ -138,7 +138,7 @@ ClusterSummary analyse_clusters(const Particles& P, const ContactStore& C, Box b
 ClusterSummary analyse_clusters(const Particles& P, const ContactStore& C, Box box, IntView labels,
                                 IntView wall_attached) {
   ClusterTable table;
-  return analyse_clusters(P, C, box, labels, wall_attached, table, VecView());
+  return analyse_clusters(P, C, box, labels, wall_attached, table, PosView());
 }
 
 }  // namespace coagflow

@@ -74,6 +74,6 @@ ClusterSummary analyse_clusters(const Particles& P, const ContactStore& C, Box b
 // The same, also handing back the per-cluster table and the positions
 // unwrapped along the bonds (unwrapped must hold P.n rows), for output.
 ClusterSummary analyse_clusters(const Particles& P, const ContactStore& C, Box box, IntView labels,
-                                IntView wall_attached, ClusterTable& table, VecView unwrapped);
+                                IntView wall_attached, ClusterTable& table, PosView unwrapped);
 
 }  // namespace coagflow

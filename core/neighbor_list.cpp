@@ -12,7 +12,7 @@ NeighborList::NeighborList(int n_, Real cutoff_, Real skin_, Box box_)
   nc_xz_ = std::max(1, static_cast<int>(std::floor(box.L / reach)));
   nc_y_ = nc_xz_;
   offsets = Kokkos::View<int*, MemSpace>("coagflow::nl_offsets", n + 1);
-  x_at_build_ = VecView("coagflow::nl_x_at_build", n);
+  x_at_build_ = PosView("coagflow::nl_x_at_build", n);
   cell_of_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_of", n);
   const int ncell = nc_xz_ * nc_y_ * nc_xz_;
   cell_start_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_start", ncell + 1);

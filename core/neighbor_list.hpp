@@ -38,14 +38,14 @@ class NeighborList {
   // With G = 0 this is the plain test. Rigorous for any motion: the fluid's
   // deviation from simple shear is part of d.
   struct DisplacementCheck {
-    VecView x_at_build;
+    PosView x_at_build;
     Box box;
     Real affine_shift = 0;  // G t: x-drift per unit height since the build
     // |d_i|^2 of the particle now at (x, y, z).
-    KOKKOS_INLINE_FUNCTION Real nonaffine2(int i, Real x, Real y, Real z) const {
-      const Real y0 = x_at_build(i, 1);
-      const Real dx = box.wrap_delta(x - x_at_build(i, 0) - affine_shift * y0), dy = y - y0,
-                 dz = box.wrap_delta(z - x_at_build(i, 2));
+    KOKKOS_INLINE_FUNCTION Real nonaffine2(int i, PosReal x, PosReal y, PosReal z) const {
+      const PosReal y0 = x_at_build(i, 1);
+      const Real dx = Real(box.wrap_delta(x - x_at_build(i, 0) - affine_shift * y0)), dy = Real(y - y0),
+                 dz = Real(box.wrap_delta(z - x_at_build(i, 2)));
       return dx * dx + dy * dy + dz * dz;
     }
   };
@@ -72,7 +72,7 @@ class NeighborList {
 
  private:
   int total_ = 0;
-  VecView x_at_build_;
+  PosView x_at_build_;
   int nc_xz_ = 1, nc_y_ = 1;
   Kokkos::View<int*, MemSpace> cell_of_, cell_start_, cell_count_, cell_particles_;
 };

@@ -9,7 +9,7 @@ namespace coagflow {
 
 struct Particles {
   int n = 0;
-  VecView x;       // position, m
+  PosView x;       // position, m (double in the mixed build)
   VecView v;       // velocity, m/s
   VecView omega;   // angular velocity, rad/s
   VecView force;   // total force of the current step, N
@@ -21,7 +21,7 @@ struct Particles {
 
   Particles() = default;
   explicit Particles(int n_) : n(n_) {
-    x = VecView("coagflow::x", n);
+    x = PosView("coagflow::x", n);
     v = VecView("coagflow::v", n);
     omega = VecView("coagflow::omega", n);
     force = VecView("coagflow::force", n);
@@ -34,18 +34,31 @@ struct Particles {
 };
 
 // Periodic box with walls: L in every direction (the paper's cube).
+// L is a PosReal: in the mixed build a float L would shift every wrapped
+// difference by L's own rounding (~L/2^24), as large as the error avoided.
 struct Box {
-  Real L = 0;
-  // Minimum-image difference along a periodic axis.
-  KOKKOS_INLINE_FUNCTION Real wrap_delta(Real d) const {
-    if (d > Real(0.5) * L) return d - L;
-    if (d < Real(-0.5) * L) return d + L;
+  PosReal L = 0;
+  // Minimum-image difference along a periodic axis, in the type it is given.
+  // Call it on the difference of two positions (PosReal) and round after.
+  template <class T>
+  KOKKOS_INLINE_FUNCTION T wrap_delta(T d) const {
+    const T half = T(0.5) * T(L);
+    if (d > half) return d - T(L);
+    if (d < -half) return d + T(L);
     return d;
   }
-  KOKKOS_INLINE_FUNCTION Real wrap_position(Real p) const {
+  KOKKOS_INLINE_FUNCTION PosReal wrap_position(PosReal p) const {
     if (p >= L) return p - L;
     if (p < 0) return p + L;
     return p;
+  }
+  // The minimum-image vector from position a to position b, computed in
+  // PosReal and rounded to Real only once short.
+  template <class Positions>
+  KOKKOS_FORCEINLINE_FUNCTION void delta(const Positions& x, int a, int b, Real& dx, Real& dy, Real& dz) const {
+    dx = Real(wrap_delta(x(b, 0) - x(a, 0)));
+    dy = Real(x(b, 1) - x(a, 1));
+    dz = Real(wrap_delta(x(b, 2) - x(a, 2)));
   }
 };
 

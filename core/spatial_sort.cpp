@@ -122,7 +122,8 @@ void apply_permutation(Particles& P, ContactStore& C, const IntView& new_to_old)
   if (static_cast<int>(new_to_old.extent(0)) != n || C.n != n)
     throw std::invalid_argument("apply_permutation: " + std::to_string(new_to_old.extent(0)) + " entries for " +
                                 std::to_string(n) + " particles and " + std::to_string(C.n) + " contact rows");
-  for (const VecView& v : {P.x, P.v, P.omega, P.force, P.torque}) permute_rows(v, new_to_old);
+  permute_rows(P.x, new_to_old);
+  for (const VecView& v : {P.v, P.omega, P.force, P.torque}) permute_rows(v, new_to_old);
   for (const RealView& v : {P.radius, P.mass, P.inertia}) permute_rows(v, new_to_old);
   permute_rows(P.id, new_to_old);
 

@@ -74,7 +74,8 @@ struct StepSummary {
 
 struct ForceAssembly {
   COAGFLOW_STEP_SUMMARY_REDUCTION
-  VecView x, v, om, F, T, ext;
+  PosView x;
+  VecView v, om, F, T, ext;
   RealView R, inv_mass, inv_inertia;  // 1/m, 1/I: no divisions per step
   bool has_ext = false;
   bool explicit_drag = false;  // drag and fluid torque here (else in the implicit solve)
@@ -129,7 +130,8 @@ struct ForceAssembly {
 
 struct KickDrift {
   COAGFLOW_STEP_SUMMARY_REDUCTION
-  VecView x, v, om, F, T;
+  PosView x;
+  VecView v, om, F, T;
   RealView inv_mass, inv_inertia;
   Box box;
   Real dt = 0;
@@ -141,8 +143,10 @@ struct KickDrift {
       v(i, d) += hm * F(i, d);
       om(i, d) += hI * T(i, d);
     }
-    const Real px = box.wrap_position(x(i, 0) + dt * v(i, 0)), py = x(i, 1) + dt * v(i, 1),
-               pz = box.wrap_position(x(i, 2) + dt * v(i, 2));
+    // The update in PosReal: in the mixed build a step (v dt ~ 1e-14 m) is
+    // far below a float position's resolution.
+    const PosReal px = box.wrap_position(x(i, 0) + dt * v(i, 0)), py = x(i, 1) + dt * v(i, 1),
+                  pz = box.wrap_position(x(i, 2) + dt * v(i, 2));
     x(i, 0) = px; x(i, 1) = py; x(i, 2) = pz;
     const Real d2 = moved.nonaffine2(i, px, py, pz);
     if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
@@ -151,18 +155,20 @@ struct KickDrift {
 
 struct Drift {
   COAGFLOW_STEP_SUMMARY_REDUCTION
-  VecView x, v, om;
+  PosView x;
+  VecView v, om;
   Box box;
   Real dt = 0, L = 0, vmax = 0;
   NeighborList::DisplacementCheck moved;
 
   KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
     const Vec3 vi = load3(v, i);
-    const Vec3 p(box.wrap_position(x(i, 0) + dt * vi.x), x(i, 1) + dt * vi.y, box.wrap_position(x(i, 2) + dt * vi.z));
-    store3(x, i, p);
-    const Real d2 = moved.nonaffine2(i, p.x, p.y, p.z);
+    const PosReal px = box.wrap_position(x(i, 0) + dt * vi.x), py = x(i, 1) + dt * vi.y,
+                  pz = box.wrap_position(x(i, 2) + dt * vi.z);
+    x(i, 0) = px; x(i, 1) = py; x(i, 2) = pz;
+    const Real d2 = moved.nonaffine2(i, px, py, pz);
     if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
-    const int g = guard_code(p, vi, load3(om, i), L, vmax);
+    const int g = guard_code(Vec3(px, py, pz), vi, load3(om, i), L, vmax);
     if (g < s.guard) { s.guard = g; s.guard_particle = i; }
   }
 };

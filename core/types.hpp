@@ -13,16 +13,32 @@ using ExecSpace = Kokkos::DefaultExecutionSpace;
 using MemSpace = ExecSpace::memory_space;
 using HostExec = Kokkos::DefaultHostExecutionSpace;
 
-#ifdef COAGFLOW_SINGLE_PRECISION
+// Real: forces, velocities, the fluid and every other field. PosReal:
+// positions and the box length. The mixed build keeps positions in double and
+// everything else in float: two positions are subtracted in double and only the
+// short difference is rounded, so a contact overlap (~1e-11 m) keeps float's
+// relative precision anywhere in the box, where a float position alone
+// resolves only ~L/2^24 (2e-13 m at L = 3 um).
+#if defined(COAGFLOW_SINGLE_PRECISION) && defined(COAGFLOW_MIXED_PRECISION)
+#error "COAGFLOW_SINGLE_PRECISION and COAGFLOW_MIXED_PRECISION exclude each other"
+#endif
+#if defined(COAGFLOW_MIXED_PRECISION)
 using Real = float;
+using PosReal = double;
+inline constexpr const char* kPrecisionName = "mixed";
+#elif defined(COAGFLOW_SINGLE_PRECISION)
+using Real = float;
+using PosReal = float;
 inline constexpr const char* kPrecisionName = "float";
 #else
 using Real = double;
+using PosReal = double;
 inline constexpr const char* kPrecisionName = "double";
 #endif
 
 // Structure of arrays; the second index of a vector View is the x/y/z component.
 using VecView = Kokkos::View<Real* [3], Kokkos::LayoutRight, MemSpace>;
+using PosView = Kokkos::View<PosReal* [3], Kokkos::LayoutRight, MemSpace>;  // positions
 using RealView = Kokkos::View<Real*, MemSpace>;
 using IntView = Kokkos::View<int*, MemSpace>;
 using Int2View = Kokkos::View<int**, Kokkos::LayoutRight, MemSpace>;

@@ -93,7 +93,7 @@ inline void deposit_gaussian_volume_fraction(const Grid& g, const Particles& P, 
                                              const GaussianKernel& kern) {
   Kokkos::deep_copy(phi, Real(0));
   if (P.n == 0) return;
-  const VecView x = P.x;
+  const PosView x = P.x;
   const RealView radius = P.radius;
   const int reach = gaussian_reach(g, kern);
   if (reach > kMaxKernelReach)
@@ -143,7 +143,7 @@ KOKKOS_INLINE_FUNCTION CicStencil cic_stencil(const Grid& g, const Vec3& p) {
 inline void deposit_cic_reaction(const Grid& g, const Particles& P, const VecView& drag, Real weight,
                                  const VecView& force) {
   if (P.n == 0) return;
-  const VecView x = P.x;
+  const PosView x = P.x;
   const Real scale = Real(-double(weight) / g.cell_volume());
   Kokkos::parallel_for(
       "coagflow::fluid_deposit_reaction", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int p) {

@@ -371,7 +371,7 @@ void FluidSolver::interpolate(const Particles& P, const VecView& u_out, const Ve
   vorticity_stale_ = false;
   const StaggeredSampler su = sampler(u, 0), sv = sampler(v, 1), sw = sampler(w, 2);
   const StaggeredSampler sx = sampler(ox, 3), sy = sampler(oy, 4), sz = sampler(oz, 5);
-  const VecView x = P.x;
+  const PosView x = P.x;
   Kokkos::parallel_for(
       "coagflow::fluid_interpolate", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int p) {
         const PointStencil st = point_stencil(g, load3(x, p));

@@ -34,10 +34,10 @@ using DoubleView = Kokkos::View<double*, MemSpace>;
 namespace cluster_detail {
 // Unwrapped separation of particle i from its cluster's root (image 0).
 struct SeparationFromRoot {
-  VecView x;
+  PosView x;
   IntView labels;
   ImageView images;
-  Real L;
+  PosReal L;
   KOKKOS_INLINE_FUNCTION void operator()(int i, double d[3]) const {
     const int r = labels(i);
     d[0] = double(x(i, 0) - x(r, 0)) + double(L) * images(i, 0);
@@ -63,8 +63,8 @@ struct ClusterTable {
 KOKKOS_INLINE_FUNCTION double gyration_trace(const SymTensorView& S, int c) { return S(c, 0) + S(c, 1) + S(c, 2); }
 
 // Unwrapped positions: x + L * image in x and z (y has walls, never wraps).
-inline void unwrap_positions(VecView x, ImageView images, Box box, int n, VecView unwrapped) {
-  const Real L = box.L;
+inline void unwrap_positions(PosView x, ImageView images, Box box, int n, PosView unwrapped) {
+  const PosReal L = box.L;
   Kokkos::parallel_for(
       "coagflow::cluster_unwrap", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const int i) {
         unwrapped(i, 0) = x(i, 0) + L * images(i, 0);
@@ -77,8 +77,8 @@ inline void unwrap_positions(VecView x, ImageView images, Box box, int n, VecVie
 inline ClusterTable measure_clusters(const Particles& P, const ContactStore& C, Box box, IntView labels,
                                      ImageView images) {
   const int n = P.n;
-  const Real L = box.L;
-  VecView x = P.x;
+  const PosReal L = box.L;
+  PosView x = P.x;
   RealView radius = P.radius;
   Int2View partner = C.partner;
   IntView wall_contact = C.wall_contact;

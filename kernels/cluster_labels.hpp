@@ -105,8 +105,8 @@ struct NoImages {
 // x_j + L n_j - (x_i + L n_i) is the minimum-image separation (bonds are
 // short, well under L/2).
 struct MinimumImages {
-  VecView x;
-  Real L;
+  PosView x;
+  PosReal L;
   KOKKOS_INLINE_FUNCTION void operator()(int i, int j, int& wx, int& wz) const {
     wx = -int(math::rint((x(j, 0) - x(i, 0)) / L));
     wz = -int(math::rint((x(j, 2) - x(i, 2)) / L));
@@ -156,7 +156,7 @@ inline void label_clusters(const ContactStore& C, int n, IntView labels) {
 // The same labels, and each particle's periodic image relative to its
 // cluster's root (which has image (0, 0)), chained along the bonds with the
 // minimum image per bond. x: absolute positions; x and z periodic with box.L.
-inline void label_clusters_with_images(const ContactStore& C, int n, VecView x, Box box, IntView labels,
+inline void label_clusters_with_images(const ContactStore& C, int n, PosView x, Box box, IntView labels,
                                        ImageView images) {
   cluster_detail::union_find(C, n, cluster_detail::MinimumImages{x, box.L}, labels, images);
 }

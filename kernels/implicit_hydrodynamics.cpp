@@ -44,7 +44,7 @@ void ImplicitHydrodynamics::apply(const Particles& P, const NeighborList& nl, co
 // Right-hand side, the inverse diagonal blocks, and the rotation update
 // (diagonal: fluid torque only). Returns the number of active pair links.
 int ImplicitHydrodynamics::setup(const Particles& P, const ResistanceOperator& A, const FlowAtParticles& flow,
-                                 Real& bnorm2) {
+                                 double& bnorm2) {
   auto x = P.x;
   auto v = P.v;
   auto om = P.omega;
@@ -55,16 +55,16 @@ int ImplicitHydrodynamics::setup(const Particles& P, const ResistanceOperator& A
   auto D = block_inv_;
   const FlowAtParticles fl = flow;
   int links = 0;
-  Real b2 = 0;
+  double b2 = 0;
   Kokkos::parallel_reduce(
       "coagflow::implicit_setup", Kokkos::RangePolicy<ExecSpace>(0, P.n),
-      KOKKOS_LAMBDA(int i, int& nlinks, Real& bb) {
+      KOKKOS_LAMBDA(int i, int& nlinks, double& bb) {
         const Real Ri = A.radius(i);
         const Real cd = law::stokes_drag_coefficient(A.viscosity, Ri);
         const Real m_dt = A.mass(i) / A.dt;
         const Vec3 b = m_dt * load3(v, i) + load3(F, i) + cd * fl.velocity(i, x(i, 1));
         store3(rhs, i, b);
-        bb += dot(b, b);
+        bb += double(dot(b, b));
         Real Axx = m_dt + cd, Ayy = Axx, Azz = Axx, Axy = 0, Axz = 0, Ayz = 0;
         for (int k = A.offsets(i); k < A.offsets(i + 1); ++k) {
           const Real c = A.c(k);
@@ -87,7 +87,7 @@ int ImplicitHydrodynamics::setup(const Particles& P, const ResistanceOperator& A
         const Real I_dt = inertia(i) / A.dt;
         store3(om, i, (Real(1) / (I_dt + cr)) * (I_dt * load3(om, i) + load3(T, i) + (Real(0.5) * cr) * fl.vort(i)));
       },
-      Kokkos::Sum<int>(links), Kokkos::Sum<Real>(b2));
+      Kokkos::Sum<int>(links), Kokkos::Sum<double>(b2));
   bnorm2 = b2;
   return links;
 }
@@ -103,59 +103,59 @@ void ImplicitHydrodynamics::solve_block_diagonal(const Particles& P) {
 }
 
 // r = b - A v, z = D r, p = z; returns r.r and r.z.
-void ImplicitHydrodynamics::initial_residual(const ResistanceOperator& A, const VecView& v, Real& rr, Real& rz) {
+void ImplicitHydrodynamics::initial_residual(const ResistanceOperator& A, const VecView& v, double& rr, double& rz) {
   auto rhs = rhs_;
   auto r = r_, z = z_, p = p_;
   auto D = block_inv_;
-  Real s_rr = 0, s_rz = 0;
+  double s_rr = 0, s_rz = 0;
   Kokkos::parallel_reduce(
       "coagflow::implicit_residual", Kokkos::RangePolicy<ExecSpace>(0, n_),
-      KOKKOS_LAMBDA(int i, Real& a, Real& b) {
+      KOKKOS_LAMBDA(int i, double& a, double& b) {
         const Vec3 ri = load3(rhs, i) - A.row(i, v);
         const Vec3 zi = block_solve(D, i, ri);
         store3(r, i, ri);
         store3(z, i, zi);
         store3(p, i, zi);
-        a += dot(ri, ri);
-        b += dot(ri, zi);
+        a += double(dot(ri, ri));
+        b += double(dot(ri, zi));
       },
-      Kokkos::Sum<Real>(s_rr), Kokkos::Sum<Real>(s_rz));
+      Kokkos::Sum<double>(s_rr), Kokkos::Sum<double>(s_rz));
   rr = s_rr;
   rz = s_rz;
 }
 
 // Ap = A p; returns p.Ap.
-Real ImplicitHydrodynamics::apply_and_dot(const ResistanceOperator& A) {
+double ImplicitHydrodynamics::apply_and_dot(const ResistanceOperator& A) {
   auto p = p_, Ap = Ap_;
-  Real pAp = 0;
+  double pAp = 0;
   Kokkos::parallel_reduce(
       "coagflow::implicit_apply_dot", Kokkos::RangePolicy<ExecSpace>(0, n_),
-      KOKKOS_LAMBDA(int i, Real& acc) {
+      KOKKOS_LAMBDA(int i, double& acc) {
         const Vec3 q = A.row(i, p);
         store3(Ap, i, q);
-        acc += dot(load3(p, i), q);
+        acc += double(dot(load3(p, i), q));
       },
       pAp);
   return pAp;
 }
 
 // v += alpha p, r -= alpha Ap, z = D r; returns r.r and r.z.
-void ImplicitHydrodynamics::update(const VecView& v, Real alpha, Real& rr, Real& rz) {
+void ImplicitHydrodynamics::update(const VecView& v, Real alpha, double& rr, double& rz) {
   auto r = r_, z = z_, p = p_, Ap = Ap_;
   auto D = block_inv_;
-  Real s_rr = 0, s_rz = 0;
+  double s_rr = 0, s_rz = 0;
   Kokkos::parallel_reduce(
       "coagflow::implicit_update", Kokkos::RangePolicy<ExecSpace>(0, n_),
-      KOKKOS_LAMBDA(int i, Real& a, Real& b) {
+      KOKKOS_LAMBDA(int i, double& a, double& b) {
         store3(v, i, load3(v, i) + alpha * load3(p, i));
         const Vec3 ri = load3(r, i) - alpha * load3(Ap, i);
         const Vec3 zi = block_solve(D, i, ri);
         store3(r, i, ri);
         store3(z, i, zi);
-        a += dot(ri, ri);
-        b += dot(ri, zi);
+        a += double(dot(ri, ri));
+        b += double(dot(ri, zi));
       },
-      Kokkos::Sum<Real>(s_rr), Kokkos::Sum<Real>(s_rz));
+      Kokkos::Sum<double>(s_rr), Kokkos::Sum<double>(s_rz));
   rr = s_rr;
   rz = s_rz;
 }
@@ -173,9 +173,9 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
                                                  int max_iterations) {
   const ResistanceOperator A = make_operator(P, nl, links, wl, viscosity, dt);
   ImplicitSolveResult res;
-  Real bnorm2 = 0;
+  double bnorm2 = 0;
   res.links = setup(P, A, flow, bnorm2);
-  if (res.links == 0 || bnorm2 == Real(0)) {
+  if (res.links == 0 || bnorm2 == 0.0) {
     // Block diagonal (or b = 0, whose solution is v = 0 = D b): exact in one kernel.
     solve_block_diagonal(P);
     return res;
@@ -185,23 +185,23 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
   // (which the system moves only a little per step). Three kernels per
   // iteration, two of them fused with their reductions.
   const Real tol = math::max(tolerance, Real(16) * std::numeric_limits<Real>::epsilon());
-  const Real tol2 = tol * tol * bnorm2;
+  const double tol2 = double(tol) * double(tol) * bnorm2;
   auto v = P.v;
-  Real rr = 0, rz = 0;
+  double rr = 0, rz = 0;
   initial_residual(A, v, rr, rz);
   int it = 0;
   while (rr > tol2 && it < max_iterations) {
-    const Real pAp = apply_and_dot(A);
-    if (!(pAp > Real(0))) break;  // only at round-off level: A is SPD
-    const Real alpha = rz / pAp;
-    const Real rz_old = rz;
-    update(v, alpha, rr, rz);
+    const double pAp = apply_and_dot(A);
+    if (!(pAp > 0.0)) break;  // only at round-off level: A is SPD
+    const double alpha = rz / pAp;
+    const double rz_old = rz;
+    update(v, Real(alpha), rr, rz);
     ++it;
     if (rr <= tol2) break;
-    new_direction(rz / rz_old);
+    new_direction(Real(rz / rz_old));
   }
   res.iterations = it;
-  res.relative_residual = math::sqrt(rr / bnorm2);
+  res.relative_residual = Real(std::sqrt(rr / bnorm2));
   res.converged = rr <= tol2;
   return res;
 }

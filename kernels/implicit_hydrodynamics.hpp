@@ -85,11 +85,11 @@ class ImplicitHydrodynamics {
                                           const WallLubrication& wl, Real viscosity, Real dt);
 
   // Public because CUDA extended lambdas may not live in private members.
-  int setup(const Particles& P, const ResistanceOperator& A, const FlowAtParticles& flow, Real& bnorm2);
+  int setup(const Particles& P, const ResistanceOperator& A, const FlowAtParticles& flow, double& bnorm2);
   void solve_block_diagonal(const Particles& P);
-  void initial_residual(const ResistanceOperator& A, const VecView& v, Real& rr, Real& rz);
-  Real apply_and_dot(const ResistanceOperator& A);
-  void update(const VecView& v, Real alpha, Real& rr, Real& rz);
+  void initial_residual(const ResistanceOperator& A, const VecView& v, double& rr, double& rz);
+  double apply_and_dot(const ResistanceOperator& A);
+  void update(const VecView& v, Real alpha, double& rr, double& rz);
   void new_direction(Real beta);
 
  private:

@@ -48,7 +48,7 @@ struct InteractionParams {
   law::LubricationParams lub{1e-3, 0.01, 0.5};
   Real viscosity = 1e-3;
   Real shear_rate = 0;
-  Real box = 0;
+  PosReal box = 0;
   // Largest surface gap at which any pair force acts: max(DLVO, lubrication window, deltaC).
   Real pair_reach_gap = 0;
   // Largest gap to a wall at which any wall law acts: hydration, DLVO,

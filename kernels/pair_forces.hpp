@@ -74,7 +74,8 @@ struct PairForceStats {
 // pairs (a, b > a). implicit_lubrication: normal lubrication only goes to the
 // links (the implicit solve applies it); otherwise it is also in the force.
 struct PairEvaluator {
-  VecView x, v, om;
+  PosView x;
+  VecView v, om;
   RealView R, mass;
   Kokkos::View<int*, MemSpace> offsets, nbr;
   Box box;
@@ -95,7 +96,8 @@ struct PairEvaluator {
   }
 
   KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, Real& ov_max, int& ovf) const {
-    const Vec3 d(box.wrap_delta(x(b, 0) - x(a, 0)), x(b, 1) - x(a, 1), box.wrap_delta(x(b, 2) - x(a, 2)));
+    Vec3 d;
+    box.delta(x, a, b, d.x, d.y, d.z);
     const Real u = norm(d);
     const Real Ra = R(a), Rb = R(b);
     const Real h = u - Ra - Rb;

@@ -35,13 +35,15 @@ struct WallForceStats {
 // Per-particle wall law as a value type, so the stepper can fuse it with its
 // other per-particle work; compute_wall_forces below runs it alone.
 struct WallEvaluator {
-  VecView x, v, om;
+  PosView x;
+  VecView v, om;
   RealView R, mass;
   WallLawParams wp;
   PairLawParams pp;
   law::LubricationParams lub;
   bool lub_on = true, lub_t = false, implicit_lubrication = true;
-  Real L = 0, dt_history = 0;
+  PosReal L = 0;  // the upper wall's height: the gap L - y - R is taken in PosReal
+  Real dt_history = 0;
   // Beyond this gap from a wall no wall law acts (hydration, lubrication,
   // van der Waals or the JKR break distance): the particle is skipped.
   Real reach_gap = 0;
@@ -62,7 +64,7 @@ struct WallEvaluator {
   KOKKOS_FORCEINLINE_FUNCTION Sum operator()(int i) const {
     Sum s;
     const Real Ri = R(i);
-    const Real H_up = L - x(i, 1) - Ri, H_lo = x(i, 1) - Ri;
+    const Real H_up = Real(L - x(i, 1) - Ri), H_lo = Real(x(i, 1) - Ri);
     if (implicit_lubrication) { wl.lower(i) = 0; wl.upper(i) = 0; }
     if (H_up > reach_gap && H_lo > reach_gap && cs.wall_contact(i) == 0) return s;  // clear: penetration 0
     near_walls(i, Ri, H_up, H_lo, s);

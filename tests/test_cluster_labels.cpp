@@ -192,7 +192,7 @@ TEST(ClusterLabels, ImagesFollowAWalkThatWrapsTheBoxManyTimes) {
   HostGraph g(n);
   for (int k = 1; k < n; ++k) g.add(slot[k - 1], slot[k]);
   ContactStore C = to_store(g);
-  VecView x("x", n);
+  PosView x("x", n);
   auto hx = Kokkos::create_mirror_view(x);
   for (int k = 0; k < n; ++k) {
     hx(slot[k], 0) = raw[3 * k + 0] - L * std::floor(raw[3 * k + 0] / L);

@@ -17,6 +17,7 @@ namespace coagflow {
 namespace {
 
 using testing::TestSystem;
+using testing::upload;
 using V = std::vector<double>;
 
 constexpr double kR = 125e-9;
@@ -49,12 +50,6 @@ double relative_speed_along_x(const TestSystem& s) {
 
 law::JkrScales pair_scales(const TestSystem& s) {
   return law::jkr_scales(s.scene.particles.surface_energy, 0.5 * kR, s.ip.pair.Estar);
-}
-
-void upload(const VecView& view, const V& host) {
-  auto h = Kokkos::create_mirror_view(view);
-  for (size_t k = 0; k < host.size(); ++k) h.data()[k] = host[k];
-  Kokkos::deep_copy(view, h);
 }
 
 // Released at rest 1 nm apart, a JKR pair snaps into contact and settles at

@@ -17,6 +17,7 @@ namespace coagflow {
 namespace {
 
 using testing::TestSystem;
+using testing::upload;
 using V = std::vector<double>;
 
 constexpr double kR = 125e-9;
@@ -26,12 +27,6 @@ Scene quiet_scene() {
   s.flow.shear_rate = 0;
   s.lubrication.enabled = false;
   return s;
-}
-
-void upload(const VecView& view, const V& host) {
-  auto h = Kokkos::create_mirror_view(view);
-  for (size_t k = 0; k < host.size(); ++k) h.data()[k] = host[k];
-  Kokkos::deep_copy(view, h);
 }
 
 // Prescribes the state, rebuilds the neighbour list and evaluates the pair

@@ -97,7 +97,8 @@ struct ById {
 ById state_by_id(const Particles& P, const ContactStore& C) {
   ById s;
   auto id = host(P.id);
-  auto x = host(P.x), v = host(P.v), om = host(P.omega), F = host(P.force), T = host(P.torque);
+  auto x = host(P.x);
+  auto v = host(P.v), om = host(P.omega), F = host(P.force), T = host(P.torque);
   auto R = host(P.radius), m = host(P.mass), I = host(P.inertia);
   auto wc = host(C.wall_contact);
   auto ws = host(C.wall_slide), wr = host(C.wall_roll);
@@ -303,7 +304,8 @@ TEST(SpatialSort, ReversedClusterFollowsTheUnpermutedOneToRoundOff) {
 
   const ById sa = state_by_id(a->P, a->C), sb = state_by_id(b->P, b->C);
   ASSERT_EQ(sa.pair.size(), sb.pair.size());
-  auto xa = host(a->P.x), xb = host(b->P.x), wa = host(a->P.omega), wb = host(b->P.omega);
+  auto xa = host(a->P.x), xb = host(b->P.x);
+  auto wa = host(a->P.omega), wb = host(b->P.omega);
   auto ida = host(a->P.id), idb = host(b->P.id);
   std::vector<int> where_b(n);
   for (int k = 0; k < n; ++k) where_b[idb(k)] = k;
@@ -317,8 +319,8 @@ TEST(SpatialSort, ReversedClusterFollowsTheUnpermutedOneToRoundOff) {
       double m = xa(i, d) - c.x[3 * ida(i) + d];
       if (d != 1) m -= c.L * std::round(m / c.L);  // periodic in x and z
       moved = std::max(moved, std::abs(m));
-      dw_worst = std::max(dw_worst, std::abs(wa(i, d) - wb(k, d)));
-      w_scale = std::max(w_scale, std::abs(wa(i, d)));
+      dw_worst = std::max(dw_worst, double(std::abs(wa(i, d) - wb(k, d))));
+      w_scale = std::max(w_scale, double(std::abs(wa(i, d))));
     }
   }
   RecordProperty("dx_over_moved", std::to_string(dx_worst / moved));

@@ -36,11 +36,21 @@ struct TestSystem {
     return c;
   }
 
-  static std::vector<double> copy(const VecView& v) {
+  // Any vector View (positions are PosReal, the rest Real) as doubles.
+  template <class View>
+  static std::vector<double> copy(const View& v) {
     auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
     return std::vector<double>(h.data(), h.data() + h.size());
   }
 };
+
+// Overwrites a View's entries, in storage order, with the given doubles.
+template <class View>
+void upload(const View& view, const std::vector<double>& host) {
+  auto h = Kokkos::create_mirror_view(view);
+  for (size_t k = 0; k < host.size(); ++k) h.data()[k] = host[k];
+  Kokkos::deep_copy(view, h);
+}
 
 // x, v, omega: n*3 row-major (v, omega may be empty = zero); radius: n (empty = scene radius).
 // L: box edge (0 = box_length(scene)). `interaction_tweak` may edit the interaction

@@ -22,16 +22,11 @@ namespace coagflow {
 namespace {
 
 using testing::TestSystem;
+using testing::upload;
 using V = std::vector<double>;
 
 constexpr double kR = 125e-9;
 constexpr double kL = 20 * kR;
-
-void upload(const VecView& view, const V& host) {
-  auto h = Kokkos::create_mirror_view(view);
-  for (size_t k = 0; k < host.size(); ++k) h.data()[k] = host[k];
-  Kokkos::deep_copy(view, h);
-}
 
 int wall_contact(const TestSystem& s) {
   auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.C.wall_contact);
@@ -187,7 +182,7 @@ TEST(WallContact, RepulsiveWallNeverSticks) {
   // Relaxes on c_lub/k_hydration ~ 1 us (normal lubrication against the hydration stiffness).
   pull(*sys, ext, 0, -fn, 8000, 1000);
   // Hydration equilibrium: pi R F0 delta0 exp(-H/delta0) = F_n.
-  const law::HydrationParams hp{scene.walls.hydration_F0, scene.walls.hydration_delta0};
+  const law::HydrationParams hp{Real(scene.walls.hydration_F0), Real(scene.walls.hydration_delta0)};
   const double H_eq = -hp.delta0 * std::log(fn / (kPi * kR * hp.F0 * hp.delta0));
   EXPECT_NEAR(sys->x()[1] - kR, H_eq, 0.01 * H_eq);
   EXPECT_EQ(wall_contact(*sys), 0);
