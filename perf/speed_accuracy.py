@@ -16,7 +16,7 @@ that spread are not distinguishable from noise.
 All runs are two-way coupled except `one_way` and `preset_fast_one_way`;
 `base` carries the accurate preset's numerics, `preset_fast` the fast
 preset's, and both are also compared with each other (the presets' claim).
-Precision runs (`float*`, from FLOAT_EXE) are also compared with their double
+Precision runs (`float*` from FLOAT_EXE, `mixed*` from MIXED_EXE) are also compared with their double
 twin at the same knobs (float vs base, float_ref vs ref, float_fast vs
 preset_fast), which isolates the rounding error; `tol_float_floor` is double
 at the implicit tolerance that a float build raises 1e-10 to (16 float
@@ -148,7 +148,8 @@ try:
             continue
         err = max(x for x in (e["rg_s"], e["np_s"], e["tc"] if e["tc"] is not None else 0.0) if not math.isnan(x))
         ax.scatter(cost, max(err, 1e-4), color="C3" if name == "ref_seed2" else ("C2" if name.startswith("preset") else
-                                                                                 ("C1" if name.startswith("float") else "C0")))
+                                                                                 ("C1" if name.startswith("float") else
+                                                                                  ("C4" if name.startswith("mixed") else "C0"))))
         ax.annotate(name, (cost, max(err, 1e-4)), fontsize=7, xytext=(3, 3), textcoords="offset points")
     s_err = max(x for x in (spread["rg_s"], spread["np_s"], spread["tc"] or 0.0) if not math.isnan(x))
     ax.axhline(s_err, color="C3", ls="--", lw=1, label=f"seed-to-seed spread ({100 * s_err:.0f}%)")
@@ -213,7 +214,9 @@ if os.path.exists(ratio_file):
 # Precision: each float run against its double twin (same knobs, same seed).
 # tol_float_floor: double at the implicit tolerance a float build is raised to.
 TWINS = [("float", "base"), ("float", "tol_float_floor"), ("tol_float_floor", "base"),
-         ("float_ref", "ref"), ("float_fast", "preset_fast")]
+         ("float_ref", "ref"), ("float_fast", "preset_fast"),
+         ("mixed", "base"), ("mixed", "tol_float_floor"), ("mixed_ref", "ref"), ("mixed_fast", "preset_fast"),
+         ("mixed", "float"), ("mixed_fast", "float_fast")]
 for fl, dbl in TWINS:
     if fl not in data or dbl not in data:
         continue

@@ -9,6 +9,9 @@
 #        adds the precision variants float, float_ref, float_fast, and
 #        tol_float_floor (double at the float build's tolerance);
 #        build it from the same sources as COAGFLOW so only the precision differs),
+#      MIXED_EXE (a COAGFLOW_MIXED_PRECISION=ON build, e.g. build/mixed/coagflow:
+#        positions in double, the rest float; adds mixed, mixed_ref, mixed_fast
+#        and tol_float_floor),
 #      REPS (runs per variant, the cheapest counts; default 1),
 #      RATIO_REPS (alternating runs of base and the presets for their cost
 #        ratio; default 3, 0 skips),
@@ -108,15 +111,22 @@ FAST_ONE_WAY="flow.coupling=one-way time.dt=2e-10 particles.dlvo_cutoff=1e-3 tim
 run preset_fast         "preset fast"          $FAST
 run preset_fast_one_way "preset fast_one_way"  $FAST_ONE_WAY
 # Precision: the same knobs with a single-precision build (Real = float for the
-# particle and fluid state; positions absolute). Mixed precision (positions in
-# double or relative coordinates, forces in float) is not implemented.
-# A float build raises the implicit tolerance to 16 float epsilons (1.9e-6), so
-# tol_float_floor (double at that tolerance) separates that from rounding.
-if [ -n "${FLOAT_EXE:-}" ]; then
+# particle and fluid state; positions absolute) and a mixed one (positions in
+# double, the rest float). Both raise the implicit tolerance to 16 float
+# epsilons (1.9e-6), so tol_float_floor (double at that tolerance) separates
+# that from rounding.
+if [ -n "${FLOAT_EXE:-}" ] || [ -n "${MIXED_EXE:-}" ]; then
   run tol_float_floor "double, implicit_tolerance=1.9e-6 (float's floor)" time.implicit_tolerance=1.9e-6
+fi
+if [ -n "${FLOAT_EXE:-}" ]; then
   RUN_EXE=$FLOAT_EXE run float       "precision float (dt=1e-10)"
   RUN_EXE=$FLOAT_EXE run float_ref   "precision float, dt=5e-11"   time.dt=5e-11
   RUN_EXE=$FLOAT_EXE run float_fast  "precision float + preset fast knobs" $FAST
+fi
+if [ -n "${MIXED_EXE:-}" ]; then
+  RUN_EXE=$MIXED_EXE run mixed       "precision mixed (dt=1e-10)"
+  RUN_EXE=$MIXED_EXE run mixed_ref   "precision mixed, dt=5e-11"   time.dt=5e-11
+  RUN_EXE=$MIXED_EXE run mixed_fast  "precision mixed + preset fast knobs" $FAST
 fi
 # The presets' cost ratio, measured side by side: the table's costs come
 # from runs minutes apart on a shared machine, so base and the presets are
