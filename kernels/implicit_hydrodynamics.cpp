@@ -1,6 +1,7 @@
 #include "kernels/implicit_hydrodynamics.hpp"
 
 #include <limits>
+#include <utility>
 
 namespace coagflow {
 
@@ -160,11 +161,24 @@ void ImplicitHydrodynamics::update(const VecView& v, Real alpha, double& rr, dou
   rz = s_rz;
 }
 
-void ImplicitHydrodynamics::new_direction(Real beta) {
-  auto z = z_, p = p_;
-  Kokkos::parallel_for(
-      "coagflow::implicit_direction", Kokkos::RangePolicy<ExecSpace>(0, n_),
-      KOKKOS_LAMBDA(int i) { store3(p, i, load3(z, i) + beta * load3(p, i)); });
+// p = z + beta p, Ap = A p; returns p.Ap. The new p goes to a second buffer
+// (its neighbours' old values are still being read), then the two swap.
+double ImplicitHydrodynamics::new_direction_apply_and_dot(const ResistanceOperator& A, Real beta) {
+  const NextDirection d{z_, p_, beta};
+  auto p_new = p_next_, Ap = Ap_;
+  double pAp = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::implicit_direction_apply_dot", Kokkos::RangePolicy<ExecSpace>(0, n_),
+      KOKKOS_LAMBDA(int i, double& acc) {
+        const Vec3 pi = d(i);
+        store3(p_new, i, pi);
+        const Vec3 q = A.row(i, d);
+        store3(Ap, i, q);
+        acc += double(dot(pi, q));
+      },
+      pAp);
+  std::swap(p_, p_next_);
+  return pAp;
 }
 
 ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const NeighborList& nl,
@@ -182,23 +196,23 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
   }
 
   // Preconditioned conjugate gradients, warm-started from the old velocity
-  // (which the system moves only a little per step). Three kernels per
-  // iteration, two of them fused with their reductions.
+  // (which the system moves only a little per step). Two kernels per
+  // iteration, each fused with its reductions: (p = z + beta p, A p, p.Ap),
+  // then (v, r, z = D r, r.r, r.z).
   const Real tol = math::max(tolerance, Real(16) * std::numeric_limits<Real>::epsilon());
   const double tol2 = double(tol) * double(tol) * bnorm2;
   auto v = P.v;
   double rr = 0, rz = 0;
   initial_residual(A, v, rr, rz);
   int it = 0;
+  double rz_old = 0;
   while (rr > tol2 && it < max_iterations) {
-    const double pAp = apply_and_dot(A);
+    const double pAp = it == 0 ? apply_and_dot(A) : new_direction_apply_and_dot(A, Real(rz / rz_old));
     if (!(pAp > 0.0)) break;  // only at round-off level: A is SPD
     const double alpha = rz / pAp;
-    const double rz_old = rz;
+    rz_old = rz;
     update(v, Real(alpha), rr, rz);
     ++it;
-    if (rr <= tol2) break;
-    new_direction(Real(rz / rz_old));
   }
   res.iterations = it;
   res.relative_residual = Real(std::sqrt(rr / bnorm2));

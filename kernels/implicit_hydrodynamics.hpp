@@ -45,29 +45,46 @@ struct ResistanceOperator {
 
   // The lubrication force of the links on particle i at velocities v:
   // -sum_j c n n.(v_i - v_j) - (c_lower + c_upper) v_y y (the walls do not move in y).
-  KOKKOS_INLINE_FUNCTION Vec3 link_force(int i, const VecView& v) const {
-    const Vec3 vi = load3(v, i);
+  // v: a VecView, or any value type with Vec3 operator()(int) (see NextDirection).
+  template <class Vectors>
+  KOKKOS_INLINE_FUNCTION Vec3 link_force(int i, const Vectors& v) const {
+    const Vec3 vi = at(v, i);
     Vec3 f;
     for (int k = offsets(i); k < offsets(i + 1); ++k) {
       const Real ck = c(k);
       if (ck == Real(0)) continue;
       const Vec3 nk = load3(n, k);
-      f -= (ck * coagflow::dot(nk, vi - load3(v, neighbors(k)))) * nk;
+      f -= (ck * coagflow::dot(nk, vi - at(v, neighbors(k)))) * nk;
     }
     f.y -= (c_lower(i) + c_upper(i)) * vi.y;
     return f;
   }
 
-  KOKKOS_INLINE_FUNCTION Vec3 row(int i, const VecView& in) const {
-    return (mass(i) / dt + law::stokes_drag_coefficient(viscosity, radius(i))) * load3(in, i) - link_force(i, in);
+  template <class Vectors>
+  KOKKOS_INLINE_FUNCTION Vec3 row(int i, const Vectors& in) const {
+    return (mass(i) / dt + law::stokes_drag_coefficient(viscosity, radius(i))) * at(in, i) - link_force(i, in);
   }
+
+ private:
+  KOKKOS_FORCEINLINE_FUNCTION static Vec3 at(const VecView& v, int i) { return load3(v, i); }
+  template <class Vectors>
+  KOKKOS_FORCEINLINE_FUNCTION static Vec3 at(const Vectors& v, int i) { return v(i); }
+};
+
+// The next CG direction z + beta p, evaluated where it is read: A can then be
+// applied to it in the same kernel that stores it (one kernel launch fewer
+// per iteration, which on small scenes costs more than the arithmetic).
+struct NextDirection {
+  VecView z, p;
+  Real beta = 0;
+  KOKKOS_FORCEINLINE_FUNCTION Vec3 operator()(int i) const { return load3(z, i) + beta * load3(p, i); }
 };
 
 class ImplicitHydrodynamics {
  public:
   explicit ImplicitHydrodynamics(int n)
       : n_(n), rhs_("coagflow::cg_rhs", n), r_("coagflow::cg_r", n), z_("coagflow::cg_z", n), p_("coagflow::cg_p", n),
-        Ap_("coagflow::cg_Ap", n), block_inv_("coagflow::cg_block_inv", n) {}
+        p_next_("coagflow::cg_p_next", n), Ap_("coagflow::cg_Ap", n), block_inv_("coagflow::cg_block_inv", n) {}
 
   // P.force / P.torque hold every force except drag, fluid torque and normal
   // lubrication. Overwrites P.v and P.omega with the new velocities.
@@ -89,12 +106,12 @@ class ImplicitHydrodynamics {
   void solve_block_diagonal(const Particles& P);
   void initial_residual(const ResistanceOperator& A, const VecView& v, double& rr, double& rz);
   double apply_and_dot(const ResistanceOperator& A);
+  double new_direction_apply_and_dot(const ResistanceOperator& A, Real beta);
   void update(const VecView& v, Real alpha, double& rr, double& rz);
-  void new_direction(Real beta);
 
  private:
   int n_;
-  VecView rhs_, r_, z_, p_, Ap_;
+  VecView rhs_, r_, z_, p_, p_next_, Ap_;  // p_next_: the direction being built (swapped with p_)
   Kokkos::View<Real* [6], Kokkos::LayoutRight, MemSpace> block_inv_;  // xx, yy, zz, xy, xz, yz
 };
 
