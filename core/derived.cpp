@@ -202,6 +202,19 @@ std::string step_size_warning(const Scene& s, const DerivedScales& d) {
   return buf;
 }
 
+std::string position_precision_warning(const Scene& s, const DerivedScales& d, double position_epsilon) {
+  const double quantum = d.L * position_epsilon;
+  const double near_wall_step = s.flow.shear_rate * d.radius * s.time.dt;
+  if (!(quantum > 0.01 * near_wall_step)) return "";
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "warning: positions are float (the `float` build): at L = %.3g m they resolve %.2g m, %.2g of the "
+                "%.2g m a particle one radius above the lower wall moves per step (G Rp dt); slow motion is rounded "
+                "off or lost. Use the `mixed` build (positions in double, the rest float) or double",
+                d.L, quantum, quantum / near_wall_step, near_wall_step);
+  return buf;
+}
+
 std::string format_scales(const DerivedScales& d) {
   std::string out;
   heading(out, "Geometry");

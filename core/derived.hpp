@@ -140,4 +140,11 @@ std::string format_scales(const DerivedScales& d);
 // it if it blows up), but the answer near that contact is not trustworthy.
 std::string step_size_warning(const Scene& s, const DerivedScales& d);
 
+// A warning (empty if none) when positions of relative precision
+// position_epsilon (that of PosReal) resolve the box edge L too coarsely for
+// the motion: a particle one radius above the lower wall moves G Rp dt a
+// step, and below ~100 position quanta L eps that step is rounded by more
+// than 1 % (below one quantum it is lost). Only the all-float build warns.
+std::string position_precision_warning(const Scene& s, const DerivedScales& d, double position_epsilon);
+
 }  // namespace coagflow

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -368,6 +369,18 @@ TEST(DerivedScales, StepBeyondTheStabilityBoundIsWarned) {
   const std::string we = step_size_warning(expl, derive_scales(expl));
   EXPECT_NE(we.find("explicit"), std::string::npos) << we;
   EXPECT_NE(we.find("lubrication"), std::string::npos) << we;
+}
+
+TEST(DerivedScales, FloatPositionsAreWarnedAboutDoubleOnesAreNot) {
+  const Scene base = load_scene("");
+  const DerivedScales d = derive_scales(base);
+  EXPECT_EQ(position_precision_warning(base, d, std::numeric_limits<double>::epsilon()), "");
+  // Float at the base case: L eps = 9.2e-13 m against G Rp dt = 1.25e-12 m.
+  const std::string w = position_precision_warning(base, d, std::numeric_limits<float>::epsilon());
+  EXPECT_NE(w.find("mixed"), std::string::npos) << w;
+  // Float is fine only where a near-wall particle moves > 100 quanta a step.
+  const Scene fast_shear = load_scene("", {"flow.shear_rate=1e7"});
+  EXPECT_EQ(position_precision_warning(fast_shear, derive_scales(fast_shear), std::numeric_limits<float>::epsilon()), "");
 }
 
 TEST(DerivedScales, ExplicitStepIsSetByTheFastestProcess) {
