@@ -14,10 +14,12 @@
 
 #include "core/derived.hpp"
 #include "core/scene_io.hpp"
+#include "core/subnormals.hpp"
 #include "core/types.hpp"
 #include "drivers/cli_commands.hpp"
 
 int main(int argc, char** argv) {
+  coagflow::flush_subnormals_to_zero();
   CLI::App app{"coagflow: coagulation and fouling of colloidal dispersions in shear flow (DEM + fluid)"};
   app.require_subcommand(0, 1);
   bool show_version = false;

@@ -4,9 +4,11 @@
 
 #include <Kokkos_Core.hpp>
 
+#include "core/subnormals.hpp"
 #include "core/types.hpp"
 
 int main(int argc, char** argv) {
+  coagflow::flush_subnormals_to_zero();
   Kokkos::ScopeGuard kokkos(argc, argv);
   benchmark::AddCustomContext("kokkos_exec_space", coagflow::ExecSpace::name());
   benchmark::AddCustomContext("precision", coagflow::kPrecisionName);

@@ -32,6 +32,7 @@
 
 #include "core/derived.hpp"
 #include "core/placement.hpp"
+#include "core/subnormals.hpp"
 #include "kernels/contact_seeding.hpp"
 #include "kernels/jkr.hpp"
 #include "tests/test_support.hpp"  // make_system: small systems from host arrays
@@ -210,6 +211,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-sweep", no_sweep, "skip the stable-step sweep");
   app.add_flag("--no-cost", no_cost, "skip the cost per step");
   CLI11_PARSE(app, argc, argv);
+  coagflow::flush_subnormals_to_zero();
   Kokkos::ScopeGuard kokkos(argc, argv);
 
   std::printf("# stable_dt: %d steps per trial, stress scene = 13-particle bonded aggregate on the adhesive wall,\n"

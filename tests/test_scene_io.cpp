@@ -267,7 +267,9 @@ TEST(SceneIo, ResolvedSceneRoundTrips) {
   s.time.max_steps = 5;
   s.time.rebuild_every = 3;
   s.output.progress = false;
-  s.flow.solver_tolerance = 4.9406564584124654e-324;  // the smallest denormal
+  // The smallest normal double (subnormal results are flushed to zero in the
+  // program and the tests: core/subnormals.hpp).
+  s.flow.solver_tolerance = 2.2250738585072014e-308;
   s.time.end_tGphi = 123456789.125;
   s.output.interval_tGphi = 12345.0;
   s.output.checkpoint_interval_s = 1e5;
