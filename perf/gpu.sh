@@ -2,14 +2,25 @@
 # On a GPU machine (no network needed): runs the CUDA build's tests and the
 # kernel benchmarks, then prints a short table. The binaries come from
 # `BENCH=1 BUNDLE=1 scripts/build_cuda.sh` on the build machine (sm_80 code +
-# PTX, JIT-compiled by the driver on sm_90); build/cuda/runtime-libs holds
-# the shared libraries they need (HDF5, fmt, ...).
+# PTX, JIT-compiled by the driver on sm_90), carried as the one file
+# build/cuda/gpu-bundle.tar.xz (stripped binaries + runtime-libs, the shared
+# libraries they need: HDF5, fmt, ...), which this script unpacks.
 #   perf/gpu.sh [BUILD_DIR]     (default build/cuda)
 #   env: OUT=dir (default $OUT or BUILD_DIR/gpu-results)  BENCH_FILTER=regex
 #        BENCH_MIN_TIME=0.2  TEST_TIMEOUT=120  SKIP_TESTS=1  SKIP_BENCH=1
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build/cuda}
+# Carried as one file (BUNDLE=1 scripts/build_cuda.sh): unpack it in place.
+if [ ! -x "$build/coagflow" ] && [ -f "$build/gpu-bundle.tar.xz" ]; then
+  tar xJf "$build/gpu-bundle.tar.xz" -C "$build" && echo "unpacked $build/gpu-bundle.tar.xz"
+fi
+# The tests find the sources and the program through the paths they were
+# built with (COAGFLOW_SOURCE_DIR, COAGFLOW_BINARY_DIR): point those at this copy.
+built_root=$(cat "$build/built_root" 2>/dev/null || echo /work/main)
+if [ "$root" != "$built_root" ] && [ ! -e "$built_root" ] && mkdir -p "$(dirname "$built_root")" 2>/dev/null; then
+  ln -s "$root" "$built_root" && echo "linked $built_root -> $root (the tests' built-in paths)"
+fi
 out=${OUT:-$build/gpu-results}
 mkdir -p "$out"
 [ -d "$build/runtime-libs" ] && export LD_LIBRARY_PATH="$build/runtime-libs${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"

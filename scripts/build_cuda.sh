@@ -6,7 +6,8 @@
 #   scripts/build_cuda.sh [extra cmake configure args]
 #   env: TARGETS="coagflow" (only these targets)  BENCH=1 (also perf/coagflow_bench)  JOBS=2  BUNDLE=1 (copy the
 #        shared libraries the binaries need into build/cuda/runtime-libs, for
-#        a GPU machine without network; perf/gpu.sh uses them)
+#        a GPU machine without network, and pack binaries + libraries into
+#        build/cuda/gpu-bundle.tar.xz, the one file to carry there; perf/gpu.sh uses it)
 # Keeps /usr/bin (CUDA 11.8's nvcc) ahead of /usr/local/cuda/bin (CUDA 13
 # does not build Kokkos 3.4).
 set -euo pipefail
@@ -37,4 +38,19 @@ if [ "${BUNDLE:-0}" = 1 ]; then
       xargs -r -I{} cp -Lu {} "$libs/"
   done
   echo "build_cuda: runtime libraries in $libs ($(du -sh "$libs" | cut -f1))"
+  # One compressed file for the GPU machine: the device tool carries at most
+  # 64 MiB, and the unstripped binaries alone are ~100 MB. Stripped copies of
+  # the program, every test and the benchmarks, plus runtime-libs (~10 MB xz).
+  stage=$(mktemp -d)
+  mkdir -p "$stage/tests" "$stage/perf"
+  cp build/cuda/coagflow "$stage/"
+  for t in build/cuda/tests/test_*; do [ -x "$t" ] && [ -f "$t" ] && cp "$t" "$stage/tests/"; done
+  [ -x build/cuda/perf/coagflow_bench ] && cp build/cuda/perf/coagflow_bench "$stage/perf/"
+  strip --strip-unneeded "$stage/coagflow" "$stage"/tests/* "$stage"/perf/* 2>/dev/null || true
+  cp -r "$libs" "$stage/runtime-libs"
+  echo "$root" > "$stage/built_root"  # the source path baked into the tests
+  tar cJf build/cuda/gpu-bundle.tar.xz -C "$stage" .
+  rm -rf "$stage"
+  echo "build_cuda: GPU bundle build/cuda/gpu-bundle.tar.xz ($(du -sh build/cuda/gpu-bundle.tar.xz | cut -f1));" \
+       "on the GPU machine: perf/gpu.sh (it unpacks the bundle into build/cuda)"
 fi
