@@ -45,6 +45,10 @@ file(GLOB COAGFLOW_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/kernels/*.cpp
      ${CMAKE_SOURCE_DIR}/fluid/*.cpp ${CMAKE_SOURCE_DIR}/drivers/*.cpp)
 list(FILTER COAGFLOW_LIB_SOURCES EXCLUDE REGEX ".*/drivers/main\\.cpp$")
+# Version and git revision in one generated file (rewritten only when they
+# change), not in a definition that recompiles the whole library each commit.
+configure_file(${CMAKE_SOURCE_DIR}/drivers/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
+list(APPEND COAGFLOW_LIB_SOURCES ${CMAKE_BINARY_DIR}/generated/version.cpp)
 add_library(coagflow_lib STATIC ${COAGFLOW_LIB_SOURCES})
 # toml++ clashes with CUDA's __noinline__ macro: its users hold no kernels,
 # so nvcc_wrapper compiles them as plain host code.
@@ -56,8 +60,6 @@ target_include_directories(coagflow_lib PUBLIC ${CMAKE_SOURCE_DIR} ${TOMLPLUSPLU
                                                ${HDF5_INCLUDE_DIRS})
 target_link_libraries(coagflow_lib PUBLIC Kokkos::kokkos Eigen3::Eigen ${HDF5_C_LIBRARIES} fmt::fmt
                                           nlohmann_json::nlohmann_json)
-target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_VERSION="${PROJECT_VERSION}"
-                                               COAGFLOW_GIT_REV="${COAGFLOW_GIT_REV}")
 if(COAGFLOW_SINGLE_PRECISION)
   target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_SINGLE_PRECISION)
 endif()

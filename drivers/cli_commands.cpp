@@ -12,6 +12,7 @@
 #include "core/types.hpp"
 #include "drivers/simulation.hpp"
 #include "drivers/sweep.hpp"
+#include "drivers/version.hpp"
 #include "kernels/interaction_setup.hpp"
 
 namespace fs = std::filesystem;
@@ -20,7 +21,7 @@ namespace coagflow {
 
 std::string version_text() {
   std::ostringstream out;
-  out << "coagflow " << COAGFLOW_VERSION << " (git " << COAGFLOW_GIT_REV << ")\n"
+  out << "coagflow " << version_string() << " (git " << git_revision() << ")\n"
       << "Kokkos " << KOKKOS_VERSION / 10000 << "." << (KOKKOS_VERSION / 100) % 100 << "." << KOKKOS_VERSION % 100
       << ", execution space " << ExecSpace::name() << ", backends:";
 #ifdef KOKKOS_ENABLE_SERIAL

@@ -22,6 +22,7 @@
 #include "drivers/scene_json.hpp"
 #include "drivers/snapshot_writer.hpp"
 #include "drivers/timeseries_writer.hpp"
+#include "drivers/version.hpp"
 #include "fluid/grid.hpp"
 #include "fluid/navier_stokes.hpp"
 #include "kernels/interaction_setup.hpp"
@@ -223,7 +224,7 @@ int Simulation::run() {
   snapshots_ = std::make_unique<io::SnapshotWriter>(dir, L_, fluid_ ? fluid_->cells() : 0, opt_.resume);
   if (opt_.resume) snapshots_->drop_frames_after_step(stepper_->steps());
   std::ostringstream head;
-  head << "coagflow " << COAGFLOW_VERSION << " (" << COAGFLOW_GIT_REV << "), backend " << backend_name() << ", precision "
+  head << "coagflow " << version_string() << " (" << git_revision() << "), backend " << backend_name() << ", precision "
        << kPrecisionName << "\n"
        << "N = " << P_.n << ", L = " << L_ << " m, dt = " << dt << " s, end step " << end_step << ", integrator "
        << scene_.time.integrator << ", coupling " << scene_.flow.coupling;
@@ -600,7 +601,7 @@ void Simulation::write_summary(double wall_time_s, const std::string& status) {
   j["neighbor_rebuilds"] = stepper_->neighbors().builds;
   j["backend"] = backend_name();
   j["precision"] = kPrecisionName;
-  j["version"] = std::string(COAGFLOW_VERSION) + " (" + COAGFLOW_GIT_REV + ")";
+  j["version"] = std::string(version_string()) + " (" + git_revision() + ")";
   j["status"] = status;
   j["n_particles"] = P_.n;
   j["box_m"] = L_;
