@@ -73,8 +73,8 @@ void NeighborList::build(const Particles& P) {
           for (int s = cell_start(cc); s < cell_start(cc + 1); ++s) {
             const int j = cell_particles(s);
             if (j == i) continue;
-            const Real dx = bx.wrap_delta(x(j, 0) - x(i, 0)), dy = x(j, 1) - x(i, 1),
-                       dz = bx.wrap_delta(x(j, 2) - x(i, 2));
+            Real dx, dy, dz;
+            bx.delta(x, i, j, dx, dy, dz);
             if (dx * dx + dy * dy + dz * dz < reach2) {
               if (out && count < cap) out[count] = j;
               ++count;

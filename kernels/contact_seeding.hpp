@@ -26,7 +26,8 @@ inline int seed_contacts(const Particles& P, const NeighborList& nl, const Conta
       KOKKOS_LAMBDA(int i, int& count) {
         for (int k = offsets(i); k < offsets(i + 1); ++k) {
           const int j = nbr(k);
-          const Real dx = box.wrap_delta(x(j, 0) - x(i, 0)), dy = x(j, 1) - x(i, 1), dz = box.wrap_delta(x(j, 2) - x(i, 2));
+          Real dx, dy, dz;
+          box.delta(x, i, j, dx, dy, dz);
           const Real h = math::sqrt(dx * dx + dy * dy + dz * dz) - R(i) - R(j);
           const Real Rstar = R(i) * R(j) / (R(i) + R(j));
           const Real reach = pp.adhesive ? law::jkr_scales(pp.surface_energy, Rstar, pp.Estar).deltaC : Real(0);

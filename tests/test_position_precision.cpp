@@ -23,7 +23,6 @@
 namespace coagflow {
 namespace {
 
-using testing::TestSystem;
 using testing::upload;
 using V = std::vector<double>;
 
