@@ -40,7 +40,7 @@ if [ "${BUNDLE:-0}" = 1 ]; then
   echo "build_cuda: runtime libraries in $libs ($(du -sh "$libs" | cut -f1))"
   # One compressed file for the GPU machine: the device tool carries at most
   # 64 MiB, and the unstripped binaries alone are ~100 MB. Stripped copies of
-  # the program, every test and the benchmarks, plus runtime-libs (~10 MB xz).
+  # the program, every test and the benchmarks, plus runtime-libs (~15 MB xz).
   stage=$(mktemp -d)
   mkdir -p "$stage/tests" "$stage/perf"
   cp build/cuda/coagflow "$stage/"
