@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "core/scene_io.hpp"
+#include "core/types.hpp"
 
 namespace coagflow {
 
@@ -213,6 +215,13 @@ std::string position_precision_warning(const Scene& s, const DerivedScales& d, d
                 "off or lost. Use the `mixed` build (positions in double, the rest float) or double",
                 d.L, quantum, quantum / near_wall_step, near_wall_step);
   return buf;
+}
+
+std::vector<std::string> scene_warnings(const Scene& s, const DerivedScales& d) {
+  std::vector<std::string> out;
+  for (std::string w : {step_size_warning(s, d), position_precision_warning(s, d, std::numeric_limits<PosReal>::epsilon())})
+    if (!w.empty()) out.push_back(std::move(w));
+  return out;
 }
 
 std::string format_scales(const DerivedScales& d) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "core/scene.hpp"
 
@@ -146,5 +147,9 @@ std::string step_size_warning(const Scene& s, const DerivedScales& d);
 // step, and below ~100 position quanta L eps that step is rounded by more
 // than 1 % (below one quantum it is lost). Only the all-float build warns.
 std::string position_precision_warning(const Scene& s, const DerivedScales& d, double position_epsilon);
+
+// Every warning above that applies to this scene in this build (PosReal's
+// precision), for `coagflow check` and the run log.
+std::vector<std::string> scene_warnings(const Scene& s, const DerivedScales& d);
 
 }  // namespace coagflow

@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <limits>
 #include <sstream>
 
 #include "core/derived.hpp"
@@ -42,9 +41,7 @@ int command_check(const std::string& scene_path, const std::vector<std::string>&
     const Scene s = load_scene(scene_path, overrides);
     const DerivedScales d = derive_scales(s);
     std::printf("%s: valid scene\n%s", scene_path.c_str(), format_scales(d).c_str());
-    for (const std::string& warning :
-         {step_size_warning(s, d), position_precision_warning(s, d, std::numeric_limits<PosReal>::epsilon())})
-      if (!warning.empty()) std::printf("%s\n", warning.c_str());
+    for (const std::string& warning : scene_warnings(s, d)) std::printf("%s\n", warning.c_str());
     const InteractionParams ip = make_interaction_params(s, box_length(s), s.particles.radius);
     std::printf("interaction cut-offs:\n"
                 "  DLVO join gap h0 (pair)            %.4g m\n"

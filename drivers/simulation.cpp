@@ -233,11 +233,7 @@ int Simulation::run() {
        << ip_.pair_reach_gap << " m, neighbour pairs = " << stepper_->neighbors().total_pairs() / 2
        << ", spatial sort " << (scene_.time.sort_every > 0 ? "every " + std::to_string(scene_.time.sort_every) + " steps" : "off");
   log(head.str() + (opt_.resume ? "\nresumed at step " + std::to_string(stepper_->steps()) : ""));
-  const DerivedScales scales = derive_scales(scene_);
-  for (const std::string& warning :
-       {step_size_warning(scene_, scales),
-        position_precision_warning(scene_, scales, std::numeric_limits<PosReal>::epsilon())}) {
-    if (warning.empty()) continue;
+  for (const std::string& warning : scene_warnings(scene_, derive_scales(scene_))) {
     log(warning);
     std::fprintf(stderr, "coagflow: %s\n", warning.c_str());
   }

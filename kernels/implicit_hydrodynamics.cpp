@@ -125,21 +125,6 @@ void ImplicitHydrodynamics::initial_residual(const ResistanceOperator& A, const 
   rz = s_rz;
 }
 
-// Ap = A p; returns p.Ap.
-double ImplicitHydrodynamics::apply_and_dot(const ResistanceOperator& A) {
-  auto p = p_, Ap = Ap_;
-  double pAp = 0;
-  Kokkos::parallel_reduce(
-      "coagflow::implicit_apply_dot", Kokkos::RangePolicy<ExecSpace>(0, n_),
-      KOKKOS_LAMBDA(int i, double& acc) {
-        const Vec3 q = A.row(i, p);
-        store3(Ap, i, q);
-        acc += double(dot(load3(p, i), q));
-      },
-      pAp);
-  return pAp;
-}
-
 // v += alpha p, r -= alpha Ap, z = D r; returns r.r and r.z.
 void ImplicitHydrodynamics::update(const VecView& v, Real alpha, double& rr, double& rz) {
   auto r = r_, z = z_, p = p_, Ap = Ap_;
@@ -162,7 +147,8 @@ void ImplicitHydrodynamics::update(const VecView& v, Real alpha, double& rr, dou
 }
 
 // p = z + beta p, Ap = A p; returns p.Ap. The new p goes to a second buffer
-// (its neighbours' old values are still being read), then the two swap.
+// (its neighbours' old values are still being read), then the two swap. The
+// first iteration passes beta = 0: p = z + 0 z = z, as initial_residual left it.
 double ImplicitHydrodynamics::new_direction_apply_and_dot(const ResistanceOperator& A, Real beta) {
   const NextDirection d{z_, p_, beta};
   auto p_new = p_next_, Ap = Ap_;
@@ -207,7 +193,7 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
   int it = 0;
   double rz_old = 0;
   while (rr > tol2 && it < max_iterations) {
-    const double pAp = it == 0 ? apply_and_dot(A) : new_direction_apply_and_dot(A, Real(rz / rz_old));
+    const double pAp = new_direction_apply_and_dot(A, it == 0 ? Real(0) : Real(rz / rz_old));
     if (!(pAp > 0.0)) break;  // only at round-off level: A is SPD
     const double alpha = rz / pAp;
     rz_old = rz;

@@ -105,7 +105,6 @@ class ImplicitHydrodynamics {
   int setup(const Particles& P, const ResistanceOperator& A, const FlowAtParticles& flow, double& bnorm2);
   void solve_block_diagonal(const Particles& P);
   void initial_residual(const ResistanceOperator& A, const VecView& v, double& rr, double& rz);
-  double apply_and_dot(const ResistanceOperator& A);
   double new_direction_apply_and_dot(const ResistanceOperator& A, Real beta);
   void update(const VecView& v, Real alpha, double& rr, double& rz);
 
