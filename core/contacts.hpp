@@ -6,7 +6,14 @@
 // the pair's canonical orientation (seen from the lower index), because both
 // threads evaluate the pair in that orientation. A thread writes only the
 // slots of its own particle, so no atomics are needed.
+#include <stdexcept>
+
 #include "core/types.hpp"
+
+#if defined(__SSE2__) && !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+#include <emmintrin.h>
+#define COAGFLOW_SSE2_SLOT_SCAN 1
+#endif
 
 namespace coagflow {
 
@@ -37,6 +44,9 @@ struct ContactStore {
     wall_twist = RealView("coagflow::wall_twist", n);
     overflow = IntView("coagflow::contact_overflow", 1);
     Kokkos::deep_copy(partner, -1);
+    // find() and any() read a particle's slots as one contiguous row.
+    if (partner.stride_0() != static_cast<size_t>(kMaxContacts))
+      throw std::logic_error("ContactStore: the partner table's rows are not contiguous");
   }
 
   // Gives slot s of particle i to `partner` (-1 = free) with relaxed springs.
@@ -50,13 +60,47 @@ struct ContactStore {
   }
 
   // Slot of partner j in i's table (j = -1: the first free slot), or -1.
-  // (An early-exit scan: measured faster than a branch-free one in the
-  // contact-rich block, where a contact's slot is usually among the first.)
+  // On x86 hosts the 16 slots (one cache line) are compared four at a time,
+  // without the loop's data-dependent exit branch, which mispredicts about
+  // once per call; elsewhere an early-exit scan.
   KOKKOS_FORCEINLINE_FUNCTION int find(int i, int j) const {
+#ifdef COAGFLOW_SSE2_SLOT_SCAN
+    static_assert(kMaxContacts == 16, "the SSE2 scan compares four groups of four slots");
+    const __m128i* p = reinterpret_cast<const __m128i*>(&partner(i, 0));
+    const __m128i key = _mm_set1_epi32(j);
+    const int mask = slot_mask(_mm_cmpeq_epi32(_mm_loadu_si128(p), key), _mm_cmpeq_epi32(_mm_loadu_si128(p + 1), key),
+                               _mm_cmpeq_epi32(_mm_loadu_si128(p + 2), key), _mm_cmpeq_epi32(_mm_loadu_si128(p + 3), key));
+    return mask ? __builtin_ctz(static_cast<unsigned>(mask)) : -1;
+#else
     for (int s = 0; s < kMaxContacts; ++s)
       if (partner(i, s) == j) return s;
     return -1;
+#endif
   }
+
+  // Whether particle i holds any contact (a slot with a partner).
+  KOKKOS_FORCEINLINE_FUNCTION bool any(int i) const {
+#ifdef COAGFLOW_SSE2_SLOT_SCAN
+    // A free slot is -1 (all bits set): the AND of all 16 is -1 only when all are free.
+    const __m128i* p = reinterpret_cast<const __m128i*>(&partner(i, 0));
+    const __m128i all = _mm_and_si128(_mm_and_si128(_mm_loadu_si128(p), _mm_loadu_si128(p + 1)),
+                                      _mm_and_si128(_mm_loadu_si128(p + 2), _mm_loadu_si128(p + 3)));
+    return _mm_movemask_epi8(_mm_cmpeq_epi32(all, _mm_set1_epi32(-1))) != 0xFFFF;
+#else
+    for (int s = 0; s < kMaxContacts; ++s)
+      if (partner(i, s) >= 0) return true;
+    return false;
+#endif
+  }
+
+#ifdef COAGFLOW_SSE2_SLOT_SCAN
+ private:
+  // Bit s set where slot s matched, from four groups of four 32-bit lane masks.
+  static int slot_mask(__m128i m0, __m128i m1, __m128i m2, __m128i m3) {
+    return _mm_movemask_ps(_mm_castsi128_ps(m0)) | (_mm_movemask_ps(_mm_castsi128_ps(m1)) << 4) |
+           (_mm_movemask_ps(_mm_castsi128_ps(m2)) << 8) | (_mm_movemask_ps(_mm_castsi128_ps(m3)) << 12);
+  }
+#endif
 };
 
 }  // namespace coagflow

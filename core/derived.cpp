@@ -207,7 +207,9 @@ std::string step_size_warning(const Scene& s, const DerivedScales& d) {
 std::string position_precision_warning(const Scene& s, const DerivedScales& d, double position_epsilon) {
   const double quantum = d.L * position_epsilon;
   const double near_wall_step = s.flow.shear_rate * d.radius * s.time.dt;
-  if (!(quantum > 0.01 * near_wall_step)) return "";
+  // Without shear there is no near-wall drift to resolve (and no scale to
+  // compare with).
+  if (!(near_wall_step > 0) || !(quantum > 0.01 * near_wall_step)) return "";
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "warning: positions are float (the `float` build): at L = %.3g m they resolve %.2g m, %.2g of the "

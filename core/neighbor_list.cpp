@@ -130,6 +130,22 @@ void NeighborList::build(const Particles& P) {
           mirror_(k) = lo;  // the list is symmetric, so nbr(lo) == i
         }
       });
+  // 4. The rows with a partner above their particle (rows are sorted, so the
+  // last entry tells).
+  if (static_cast<int>(evaluators.extent(0)) < np) evaluators = Kokkos::View<int*, MemSpace>("coagflow::nl_evaluators", np);
+  auto ev = evaluators;
+  int count = 0;
+  Kokkos::parallel_scan(
+      "coagflow::nl_evaluators", Kokkos::RangePolicy<ExecSpace>(0, np),
+      KOKKOS_LAMBDA(int i, int& slot, bool final) {
+        const int end = offsets_(i + 1);
+        if (end > offsets_(i) && nbr(end - 1) > i) {
+          if (final) ev(slot) = i;
+          ++slot;
+        }
+      },
+      count);
+  evaluators_ = count;
   Kokkos::deep_copy(x_at_build_, P.x);
   ++builds;
 }

@@ -11,6 +11,7 @@
 // slots: no atomics, and identical results on OpenMP and CUDA.
 #include "core/particles.hpp"
 #include "core/types.hpp"
+#include "core/vec3.hpp"
 
 namespace coagflow {
 
@@ -43,9 +44,10 @@ class NeighborList {
     Real affine_shift = 0;  // G t: x-drift per unit height since the build
     // |d_i|^2 of the particle now at (x, y, z).
     KOKKOS_INLINE_FUNCTION Real nonaffine2(int i, PosReal x, PosReal y, PosReal z) const {
-      const PosReal y0 = x_at_build(i, 1);
-      const Real dx = Real(box.wrap_delta(x - x_at_build(i, 0) - affine_shift * y0)), dy = Real(y - y0),
-                 dz = Real(box.wrap_delta(z - x_at_build(i, 2)));
+      const PosReal* x0 = row3(x_at_build, i);
+      const PosReal y0 = x0[1];
+      const Real dx = Real(box.wrap_delta(x - x0[0] - affine_shift * y0)), dy = Real(y - y0),
+                 dz = Real(box.wrap_delta(z - x0[2]));
       return dx * dx + dy * dy + dz * dz;
     }
   };
@@ -64,6 +66,11 @@ class NeighborList {
   // row i holds j; mirror(k) is the entry of row j that holds i). Lets a pair
   // be evaluated once, by its lower index, and read back by the other.
   Kokkos::View<int*, MemSpace> mirror;
+  // The particles whose row holds a partner above them, ascending: the only
+  // ones with work in pass 1 of the pair loop, which evaluates each pair from
+  // its lower index (in a dilute scene most rows have none).
+  Kokkos::View<int*, MemSpace> evaluators;
+  int evaluator_count() const { return evaluators_; }
   int n = 0;
   Real cutoff = 0, skin = 0;
   Box box;
@@ -72,6 +79,7 @@ class NeighborList {
 
  private:
   int total_ = 0;
+  int evaluators_ = 0;
   PosView x_at_build_;
   int nc_xz_ = 1, nc_y_ = 1;
   Kokkos::View<int*, MemSpace> cell_of_, cell_start_, cell_count_, cell_particles_;

@@ -1,6 +1,8 @@
 #pragma once
 // Particle state as a structure of Kokkos Views. Positions are absolute (m);
 // x and z are periodic in [0, L), y lies between the walls at 0 and L.
+#include <cstddef>
+#include <stdexcept>
 #include <string>
 
 #include "core/types.hpp"
@@ -30,6 +32,9 @@ struct Particles {
     mass = RealView("coagflow::mass", n);
     inertia = RealView("coagflow::inertia", n);
     id = IntView("coagflow::id", n);
+    // The kernels index rows as data() + 3 i (row3 in core/vec3.hpp).
+    if (x.stride_0() != 3 || v.stride_0() != 3 || force.stride_0() != 3)
+      throw std::logic_error("Particles: n x 3 Views must be unpadded");
   }
 };
 
@@ -56,9 +61,12 @@ struct Box {
   // PosReal and rounded to Real only once short.
   template <class Positions>
   KOKKOS_FORCEINLINE_FUNCTION void delta(const Positions& x, int a, int b, Real& dx, Real& dy, Real& dz) const {
-    dx = Real(wrap_delta(x(b, 0) - x(a, 0)));
-    dy = Real(x(b, 1) - x(a, 1));
-    dz = Real(wrap_delta(x(b, 2) - x(a, 2)));
+    // Rows of the position View are packed (row3, core/vec3.hpp).
+    const PosReal* xa = x.data() + 3 * static_cast<std::size_t>(a);
+    const PosReal* xb = x.data() + 3 * static_cast<std::size_t>(b);
+    dx = Real(wrap_delta(xb[0] - xa[0]));
+    dy = Real(xb[1] - xa[1]);
+    dz = Real(wrap_delta(xb[2] - xa[2]));
   }
 };
 

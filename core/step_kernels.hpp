@@ -37,6 +37,17 @@ KOKKOS_INLINE_FUNCTION int guard_code(const Vec3& x, const Vec3& v, const Vec3& 
   return kGuardOk;
 }
 
+// guard_code with a short common path: a sane particle passes three tests
+// (|v|^2 <= vmax^2 fails for a NaN or Inf v as well; y inside the walls
+// fails for a NaN y; x + z + |om|^2 is finite only if all its terms are),
+// and only a failing one is classified by guard_code, so the code returned
+// is guard_code's in every case.
+KOKKOS_FORCEINLINE_FUNCTION int quick_guard_code(const PosReal* x, const Vec3& v, const Vec3& om, Real L, Real vmax2,
+                                                 Real vmax) {
+  if (norm2(v) <= vmax2 && x[1] >= 0 && x[1] <= L && math::isfinite(Real(x[0] + x[2]) + norm2(om))) return kGuardOk;
+  return guard_code(Vec3(x[0], x[1], x[2]), v, om, L, vmax);
+}
+
 struct StepSummary {
   Real max_penetration = 0;  // largest wall overlap / R
   Real upper_force_x = 0;    // x-force of the upper wall on the particles (sum)
@@ -85,26 +96,50 @@ struct ForceAssembly {
   WallEvaluator wall;
   bool rate_bound = false;     // compute the explicit damping rate bound
   bool kick = false;           // close the velocity-Verlet step: v += dt/2 F/m, then guard
-  Real dt = 0, L = 0, vmax = 0;
+  // With kick: also open the next step (v += dt/2 F/m, x += dt v) in the same
+  // pass, as KickDrift would, so that a run of explicit steps costs two
+  // parallel regions a step instead of three (TimeStepper::advance). The
+  // arithmetic is KickDrift's, so the trajectory is the same to the bit.
+  bool drift_next = false;
+  Box box;
+  NeighborList::DisplacementCheck moved;  // for the next step's list test
+  Real dt = 0, L = 0, vmax = 0, vmax2 = 0;  // vmax2 = vmax^2
 
-  KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
-    Vec3 f = has_ext ? load3(ext, i) : Vec3();
-    Vec3 t;
+  // The common case (no external force, no pair or wall load) adds nothing:
+  // each term is added only where it exists, and the zero-valued sums are
+  // never formed, which halves the instructions of a particle in a dilute
+  // scene.
+  KOKKOS_FORCEINLINE_FUNCTION void operator()(int i, StepSummary& s) const {
+    PosReal* const xi = row3(x, i);
+    Vec3 f, t;
     Vec3 vi = load3(v, i), wi = load3(om, i);
+    if (has_ext) f = load3(ext, i);
     if (explicit_drag) {
-      f += law::stokes_drag(viscosity, R(i), flow.velocity(i, x(i, 1)), vi);
+      f += law::stokes_drag(viscosity, R(i), flow.velocity(i, xi[1]), vi);
       t += law::fluid_torque(viscosity, R(i), flow.vort(i), wi);
     }
-    const PairGather::Sum ps = pairs(i);
-    f += ps.force;
-    t += ps.torque;
-    if (ps.overflow) s.overflow = 1;
-    const WallEvaluator::Sum ws = wall(i);
-    f += ws.force;
-    t += ws.torque;
-    if (ws.penetration_ratio > s.max_penetration) s.max_penetration = ws.penetration_ratio;
-    s.upper_force_x += ws.upper_force_x;
-    if (ws.contact) s.wall_contacts += 1;
+    Real link_coefficients = 0;
+    {
+      const PairGather::Sum ps = pairs(i);
+      if (ps.any) {
+        f += ps.force;
+        t += ps.torque;
+        link_coefficients = ps.link_coefficients;
+      }
+      if (ps.overflow) s.overflow = 1;
+    }
+    Real wall_lubrication = 0;
+    Real H_up, H_lo;
+    if (!wall.clear(i, H_up, H_lo)) {
+      WallEvaluator::Sum ws;
+      wall.near_walls(i, R(i), H_up, H_lo, ws);
+      f += ws.force;
+      t += ws.torque;
+      if (ws.penetration_ratio > s.max_penetration) s.max_penetration = ws.penetration_ratio;
+      s.upper_force_x += ws.upper_force_x;
+      if (ws.contact) s.wall_contacts += 1;
+      wall_lubrication = ws.lubrication;
+    }
     store3(F, i, f);
     store3(T, i, t);
     if (rate_bound) {
@@ -112,18 +147,29 @@ struct ForceAssembly {
       // at least every damping rate the row takes part in. An explicit update
       // of the damping is stable when dt * max_i bound_i < 2; the bound is
       // exact for an isolated pair (c/m*) and a particle at a wall (c_w/m),
-      // and at most ~30% high for a compact cluster.
+      // and at most ~30% high for a compact cluster. (Without lubrication
+      // it is the drag's constant rate, which TimeStepper checks once.)
       const Real drag = explicit_drag ? law::stokes_drag_coefficient(viscosity, R(i)) : Real(0);
-      const Real rate = (drag + ws.lubrication + Real(2) * ps.link_coefficients) * inv_mass(i);
+      const Real rate = (drag + wall_lubrication + Real(2) * link_coefficients) * inv_mass(i);
       if (rate > s.max_rate) { s.max_rate = rate; s.rate_particle = i; }
     }
     if (kick) {
-      vi += (Real(0.5) * dt * inv_mass(i)) * f;
-      wi += (Real(0.5) * dt * inv_inertia(i)) * t;
+      const Real hm = Real(0.5) * dt * inv_mass(i), hI = Real(0.5) * dt * inv_inertia(i);
+      vi += hm * f;
+      wi += hI * t;
+      const int g = quick_guard_code(xi, vi, wi, L, vmax2, vmax);
+      if (g < s.guard) { s.guard = g; s.guard_particle = i; }
+      if (drift_next) {
+        vi += hm * f;
+        wi += hI * t;
+        const PosReal px = box.wrap_position(xi[0] + dt * vi.x), py = xi[1] + dt * vi.y,
+                      pz = box.wrap_position(xi[2] + dt * vi.z);
+        xi[0] = px; xi[1] = py; xi[2] = pz;
+        const Real d2 = moved.nonaffine2(i, px, py, pz);
+        if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
+      }
       store3(v, i, vi);
       store3(om, i, wi);
-      const int g = guard_code(load3(x, i), vi, wi, L, vmax);
-      if (g < s.guard) { s.guard = g; s.guard_particle = i; }
     }
   }
 };
@@ -139,15 +185,15 @@ struct KickDrift {
 
   KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
     const Real hm = Real(0.5) * dt * inv_mass(i), hI = Real(0.5) * dt * inv_inertia(i);
-    for (int d = 0; d < 3; ++d) {
-      v(i, d) += hm * F(i, d);
-      om(i, d) += hI * T(i, d);
-    }
+    const Vec3 vi = load3(v, i) + hm * load3(F, i), wi = load3(om, i) + hI * load3(T, i);
+    store3(v, i, vi);
+    store3(om, i, wi);
     // The update in PosReal: in the mixed build a step (v dt ~ 1e-14 m) is
     // far below a float position's resolution.
-    const PosReal px = box.wrap_position(x(i, 0) + dt * v(i, 0)), py = x(i, 1) + dt * v(i, 1),
-                  pz = box.wrap_position(x(i, 2) + dt * v(i, 2));
-    x(i, 0) = px; x(i, 1) = py; x(i, 2) = pz;
+    PosReal* const xi = row3(x, i);
+    const PosReal px = box.wrap_position(xi[0] + dt * vi.x), py = xi[1] + dt * vi.y,
+                  pz = box.wrap_position(xi[2] + dt * vi.z);
+    xi[0] = px; xi[1] = py; xi[2] = pz;
     const Real d2 = moved.nonaffine2(i, px, py, pz);
     if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
   }
@@ -163,9 +209,10 @@ struct Drift {
 
   KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
     const Vec3 vi = load3(v, i);
-    const PosReal px = box.wrap_position(x(i, 0) + dt * vi.x), py = x(i, 1) + dt * vi.y,
-                  pz = box.wrap_position(x(i, 2) + dt * vi.z);
-    x(i, 0) = px; x(i, 1) = py; x(i, 2) = pz;
+    PosReal* const xi = row3(x, i);
+    const PosReal px = box.wrap_position(xi[0] + dt * vi.x), py = xi[1] + dt * vi.y,
+                  pz = box.wrap_position(xi[2] + dt * vi.z);
+    xi[0] = px; xi[1] = py; xi[2] = pz;
     const Real d2 = moved.nonaffine2(i, px, py, pz);
     if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
     const int g = guard_code(Vec3(px, py, pz), vi, load3(om, i), L, vmax);

@@ -40,6 +40,21 @@ void TimeStepper::refresh_inverse_masses() {
         im(i) = Real(1) / m(i);
         iI(i) = Real(1) / I(i);
       });
+  // The drag's damping rate (c_d/m), largest first: what ForceAssembly's
+  // rate bound reduces to without lubrication.
+  auto R = P_.radius;
+  const Real visc = opt_.drag ? ip_.viscosity : Real(0);
+  using Loc = Kokkos::MaxLoc<Real, int>;
+  Loc::value_type best;
+  Kokkos::parallel_reduce(
+      "coagflow::drag_rate", Kokkos::RangePolicy<ExecSpace>(0, P_.n),
+      KOKKOS_LAMBDA(int i, Loc::value_type& b) {
+        const Real rate = law::stokes_drag_coefficient(visc, R(i)) * im(i);
+        if (rate > b.val) { b.val = rate; b.loc = i; }
+      },
+      Loc(best));
+  drag_rate_.rate = P_.n > 0 ? best.val : Real(0);
+  drag_rate_.particle = P_.n > 0 ? best.loc : -1;
 }
 
 void TimeStepper::ensure_buffers() {
@@ -66,9 +81,9 @@ void TimeStepper::set_external_force(VecView f) {
 }
 
 StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, bool kick,
-                                        StepStats& st) {
-  const PairForceStats ps = evaluate_pairs(
-      P_.n, make_pair_evaluator(P_, nl_, C_, ip_, dt_history, implicit, links_, pair_results_));
+                                        StepStats& st, bool drift_next) {
+  const PairForceStats ps =
+      evaluate_pairs(make_pair_evaluator(P_, nl_, C_, ip_, dt_history, implicit, links_, pair_results_));
   ForceAssembly fa;
   fa.x = P_.x; fa.v = P_.v; fa.om = P_.omega; fa.F = P_.force; fa.T = P_.torque;
   fa.ext = external_force_;
@@ -79,9 +94,16 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   fa.flow = flow;
   fa.pairs = make_pair_gather(nl_, C_, ip_, links_, pair_results_);
   fa.wall = make_wall_evaluator(P_, C_, ip_, dt_history, implicit, wall_lub_);
-  fa.rate_bound = !implicit && opt_.explicit_rate_guard;
+  // Without lubrication the bound is the drag's rate, fixed per particle:
+  // checked once per refresh_inverse_masses, not in every step's kernel.
+  const bool rate_guard = !implicit && opt_.explicit_rate_guard;
+  fa.rate_bound = rate_guard && ip_.lubrication;
   fa.kick = kick;
-  fa.dt = opt_.dt; fa.L = ip_.box; fa.vmax = opt_.speed_limit;
+  fa.drift_next = kick && drift_next;
+  fa.box = Box{ip_.box};
+  // The next step's drift ends at step_ + 2 (compute_forces runs before ++step_).
+  fa.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 2 - build_step_) * opt_.dt);
+  fa.dt = opt_.dt; fa.L = ip_.box; fa.vmax = opt_.speed_limit; fa.vmax2 = opt_.speed_limit * opt_.speed_limit;
   StepSummary sum;
   Kokkos::parallel_reduce("coagflow::force_assembly", Kokkos::RangePolicy<ExecSpace>(0, P_.n), fa, sum);
   st.max_overlap_ratio = math::max(ps.max_overlap_ratio, sum.max_penetration);
@@ -91,6 +113,8 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
     throw InstabilityError("a particle has more than " + std::to_string(kMaxContacts) +
                            " contacts: overlaps are far too large; reduce time.dt");
   if (fa.rate_bound && sum.max_rate * opt_.dt > Real(2)) throw_rate_guard(sum.max_rate, sum.rate_particle);
+  if (rate_guard && !fa.rate_bound && drag_rate_.rate * opt_.dt > Real(2))
+    throw_rate_guard(drag_rate_.rate, drag_rate_.particle);
   return sum;
 }
 
@@ -148,24 +172,8 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     // Velocity Verlet: kick with F(t) and drift (one kernel), rebuild the
     // list if the drift asks for it, forces at t+dt with the half-step
     // velocity and the closing kick (one kernel with the guard).
-    if (!have_forces_) {
-      StepStats unused;
-      compute_forces(flow, 0, false, false, unused);
-    }
-    KickDrift kd;
-    kd.x = P_.x; kd.v = P_.v; kd.om = P_.omega; kd.F = P_.force; kd.T = P_.torque;
-    kd.inv_mass = inv_mass_; kd.inv_inertia = inv_inertia_; kd.box = box; kd.dt = dt;
-    kd.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 1 - build_step_) * dt);
-    StepSummary drifted;
-    Kokkos::parallel_reduce("coagflow::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), kd, drifted);
-    if (opt_.rebuild_every == 0 &&
-        !nl_.list_valid(math::sqrt(drifted.max_nonaffine2), ip_.shear_rate, (step_ + 1 - build_step_) * dt)) {
-      nl_.build(P_);
-      build_step_ = step_ + 1;  // built at the positions of t + dt
-      ensure_buffers();
-    }
-    sum = compute_forces(flow, dt, false, true, st);
-    have_forces_ = true;
+    close_explicit_step(flow, open_explicit_step(flow), false, st);
+    return st;
   }
   // Implicit: the drift's positions decide the next step's rebuild.
   if (opt_.integrator == Integrator::Implicit)
@@ -174,6 +182,38 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
   if (sum.guard != kGuardOk || st.max_overlap_ratio > opt_.max_overlap)
     throw_guard(sum.guard, sum.guard_particle, st.max_overlap_ratio);
   return st;
+}
+
+Real TimeStepper::open_explicit_step(const FlowAtParticles& flow) {
+  if (!have_forces_) {
+    StepStats unused;
+    compute_forces(flow, 0, false, false, unused);
+  }
+  KickDrift kd;
+  kd.x = P_.x; kd.v = P_.v; kd.om = P_.omega; kd.F = P_.force; kd.T = P_.torque;
+  kd.inv_mass = inv_mass_; kd.inv_inertia = inv_inertia_; kd.box = Box{ip_.box}; kd.dt = opt_.dt;
+  kd.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 1 - build_step_) * opt_.dt);
+  StepSummary drifted;
+  Kokkos::parallel_reduce("coagflow::kick_drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), kd, drifted);
+  return drifted.max_nonaffine2;
+}
+
+Real TimeStepper::close_explicit_step(const FlowAtParticles& flow, Real max_nonaffine2, bool open_next,
+                                      StepStats& st) {
+  const Real dt = opt_.dt;
+  // (A fixed rebuild period is served at the start of step().)
+  if (opt_.rebuild_every == 0 &&
+      !nl_.list_valid(math::sqrt(max_nonaffine2), ip_.shear_rate, (step_ + 1 - build_step_) * dt)) {
+    nl_.build(P_);
+    build_step_ = step_ + 1;  // built at the positions of t + dt
+    ensure_buffers();
+  }
+  const StepSummary sum = compute_forces(flow, dt, false, true, st, open_next);
+  have_forces_ = true;
+  ++step_;
+  if (sum.guard != kGuardOk || st.max_overlap_ratio > opt_.max_overlap)
+    throw_guard(sum.guard, sum.guard_particle, st.max_overlap_ratio);
+  return open_next ? sum.max_nonaffine2 : Real(0);
 }
 
 void TimeStepper::throw_guard(int code, int particle, Real overlap) const {

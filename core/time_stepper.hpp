@@ -68,6 +68,27 @@ class TimeStepper {
   // Advances one step of opt.dt; `flow` is the fluid seen by the particles.
   StepStats step(const FlowAtParticles& flow);
 
+  // Advances `steps` steps with the same `flow`, calling after_step(stats)
+  // after each, exactly as `steps` calls of step() would. With the explicit
+  // integrator the closing kick of each step and the opening kick and drift
+  // of the next run in one kernel (two parallel regions a step instead of
+  // three); between steps the state is then at mid-step, so only the state
+  // after the last step is observable. The trajectory is the same to the bit.
+  template <class AfterStep>
+  void advance(int steps, const FlowAtParticles& flow, AfterStep&& after_step) {
+    if (opt_.integrator != Integrator::Explicit || steps <= 1 || opt_.rebuild_every > 0) {
+      for (int k = 0; k < steps; ++k) after_step(step(flow));
+      return;
+    }
+    Real max_nonaffine2 = open_explicit_step(flow);
+    for (int k = 0; k < steps; ++k) {
+      const bool last = k == steps - 1;
+      StepStats st;
+      max_nonaffine2 = close_explicit_step(flow, max_nonaffine2, !last, st);
+      after_step(st);
+    }
+  }
+
   long long steps() const { return step_; }
   void set_steps(long long s) { step_ = s; build_step_ = s; }
   const NeighborList& neighbors() const { return nl_; }
@@ -89,7 +110,11 @@ class TimeStepper {
   // wall_lub_); `implicit` leaves it and the drag to the implicit solve,
   // otherwise both are added explicitly here. `kick` closes a velocity-Verlet
   // step in the same kernel (and runs the guard on the new velocities).
-  StepSummary compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, bool kick, StepStats& st);
+  // `drift_next` (with kick): also the opening kick and drift of the next
+  // step (ForceAssembly::drift_next); the summary's max_nonaffine2 is then the
+  // next positions'.
+  StepSummary compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, bool kick, StepStats& st,
+                             bool drift_next = false);
 
  private:
   void throw_rate_guard(Real rate, int particle) const;
@@ -97,6 +122,13 @@ class TimeStepper {
   // overlap beyond opt_.max_overlap when code is kGuardOk).
   [[noreturn]] void throw_guard(int code, int particle, Real overlap) const;
   void ensure_buffers();
+  // Velocity Verlet in two halves: the opening kick and drift of step_
+  // (returns the largest squared non-affine displacement), and the rest of
+  // the step: the list test, the forces at the new positions, the closing
+  // kick and the guard, then ++step_. With open_next the closing kernel also
+  // opens step_ + 1 and returns its displacement, else 0.
+  Real open_explicit_step(const FlowAtParticles& flow);
+  Real close_explicit_step(const FlowAtParticles& flow, Real max_nonaffine2, bool open_next, StepStats& st);
 
  public:  // CUDA extended lambdas may not live in private member functions
   void refresh_inverse_masses();
@@ -111,6 +143,7 @@ class TimeStepper {
   LubricationLinks links_;
   PairResults pair_results_;
   RealView inv_mass_, inv_inertia_;  // 1/m and 1/I of the current order
+  struct { Real rate = 0; int particle = -1; } drag_rate_;  // largest c_d/m and its particle
   WallLubrication wall_lub_;
   ImplicitHydrodynamics implicit_;
   VecView external_force_;

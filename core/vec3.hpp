@@ -1,5 +1,8 @@
 #pragma once
 // A small 3-vector for force laws and kernels (host and device).
+#include <cstddef>
+#include <type_traits>
+
 #include "core/math.hpp"
 #include "core/types.hpp"
 
@@ -28,14 +31,43 @@ KOKKOS_INLINE_FUNCTION Vec3 cross(const Vec3& a, const Vec3& b) {
 KOKKOS_INLINE_FUNCTION Real norm2(const Vec3& a) { return dot(a, a); }
 KOKKOS_INLINE_FUNCTION Real norm(const Vec3& a) { return math::sqrt(dot(a, a)); }
 
+// Rows of the n x 3 Views (VecView, PosView: LayoutRight with a static
+// extent of 3) are packed: row i's components sit at data() + 3 i. They are
+// always allocated unpadded (Particles checks it), so the kernels index them
+// directly, without the runtime row stride View::operator() multiplies by
+// (it cannot be hoisted past a store, and the fused kernels store a lot).
+template <class View>
+struct PackedRows
+    : std::integral_constant<bool, View::rank == 2 && View::static_extent(1) == 3 &&
+                                       std::is_same<typename View::array_layout, Kokkos::LayoutRight>::value> {};
+
+// Pointer to row i of a packed n x 3 View.
+template <class View>
+KOKKOS_FORCEINLINE_FUNCTION typename View::value_type* row3(const View& v, int i) {
+  static_assert(PackedRows<View>::value, "row3 needs an n x 3 LayoutRight View");
+  return v.data() + 3 * static_cast<std::size_t>(i);
+}
+
 // Row i of a vector View as a Vec3, and the reverse.
 // Forced inline: GCC otherwise leaves them as calls inside the large fused
 // kernels once its inlining budget for the enclosing function runs out.
 template <class View>
-KOKKOS_FORCEINLINE_FUNCTION Vec3 load3(const View& v, int i) { return Vec3(v(i, 0), v(i, 1), v(i, 2)); }
+KOKKOS_FORCEINLINE_FUNCTION Vec3 load3(const View& v, int i) {
+  if constexpr (PackedRows<View>::value) {
+    const auto* p = row3(v, i);
+    return Vec3(p[0], p[1], p[2]);
+  } else {
+    return Vec3(v(i, 0), v(i, 1), v(i, 2));
+  }
+}
 template <class View>
 KOKKOS_FORCEINLINE_FUNCTION void store3(const View& v, int i, const Vec3& a) {
-  v(i, 0) = a.x; v(i, 1) = a.y; v(i, 2) = a.z;
+  if constexpr (PackedRows<View>::value) {
+    auto* p = row3(v, i);
+    p[0] = a.x; p[1] = a.y; p[2] = a.z;
+  } else {
+    v(i, 0) = a.x; v(i, 1) = a.y; v(i, 2) = a.z;
+  }
 }
 
 }  // namespace coagflow

@@ -279,6 +279,30 @@ int Simulation::run() {
                      rows_.empty() ? "-" : std::to_string((long long)rows_.back()[5]).c_str());
         last_progress = now;
       }
+      if (!fluid_) {
+        // Without a fluid the flow is fixed: run up to the next step at which
+        // the loop has something to do (an output row, a snapshot, the end,
+        // a spatial sort) as one batch, which the explicit integrator fuses
+        // (TimeStepper::advance). At most ~4e6 particle-steps a batch, so the
+        // checkpoint and progress clocks above are still read often.
+        const long long s0 = stepper_->steps();
+        const long long cap = std::max<long long>(1, std::min<long long>(256, 4000000LL / std::max(1, P_.n)));
+        long long k = 1;
+        auto quiet = [&](long long step) {  // nothing for the loop to do before this step
+          const double ts = static_cast<double>(step) * dt;
+          return ts < stats_.next_output_t - 0.5 * dt && ts < stats_.next_snapshot_t - 0.5 * dt &&
+                 (end_step < 0 || step < end_step) &&
+                 !(scene_.time.sort_every > 0 && step % scene_.time.sort_every == 0);
+        };
+        while (k < cap && quiet(s0 + k)) ++k;
+        if (scene_.time.sort_every > 0 && s0 % scene_.time.sort_every == 0) sort_particles();
+        stepper_->advance(static_cast<int>(k), flow_, [&](const StepStats& st) {
+          last_ = st;
+          stats_.eta_force_sum += st.upper_wall_force_x;
+          ++stats_.eta_samples;
+        });
+        continue;
+      }
       // One fluid step's worth of particle steps with the fluid frozen.
       for (int k = 0; k < substeps; ++k) {
         if (scene_.time.sort_every > 0 && stepper_->steps() % scene_.time.sort_every == 0) sort_particles();

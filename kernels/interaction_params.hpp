@@ -20,6 +20,7 @@ struct PairLawParams {
   Real h0 = 0;                 // vdW regularisation gap (JKR join, or h_min without adhesion)
   Real dlvo_cutoff_gap = 0;    // beyond this surface gap DLVO is zero
   Real restitution = 0.5;
+  Real damping_prefactor = 0;  // sqrt(2) alpha(restitution), law::damping_prefactor
   bool damping = true, sliding = true, rolling = true, twisting = true;
   Real friction = 0.5, rolling_angle = 0.785398;
   // JKR scales of the scene's nominal pair (R* = uniform_rstar), so that

@@ -21,6 +21,7 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   pp.Gstar = law::effective_shear(p.young_modulus, p.poisson_ratio, p.young_modulus, p.poisson_ratio);
   pp.adhesive = p.surface_energy > 0;
   pp.restitution = p.restitution;
+  pp.damping_prefactor = law::damping_prefactor(pp.restitution);
   pp.damping = p.damping;
   pp.sliding = p.sliding;
   pp.rolling = p.rolling;

@@ -89,11 +89,16 @@ KOKKOS_INLINE_FUNCTION Real jkr_contact_radius(Real overlap, JkrScales s) {
 struct JkrContact {
   Real radius;  // a
   Real force;   // F_ne, positive = repulsive
+  Real root;    // JKR: y = sqrt(a/a0), from which the damping and rolling
+                // coefficients follow without more roots; Hertz: 0
 };
-KOKKOS_INLINE_FUNCTION JkrContact jkr_contact(Real overlap, JkrScales s) {
-  const Real y = jkr_sqrt_x_of_d(overlap / s.deltaC);
+// From the root y = jkr_sqrt_x_of_d(overlap / deltaC), when the caller has it.
+KOKKOS_INLINE_FUNCTION JkrContact jkr_contact_from_root(Real y, JkrScales s) {
   const Real y3 = y * y * y;
-  return JkrContact{s.a0 * y * y, Real(4) * s.FC * y3 * (y3 - Real(1))};
+  return JkrContact{s.a0 * y * y, Real(4) * s.FC * y3 * (y3 - Real(1)), y};
+}
+KOKKOS_INLINE_FUNCTION JkrContact jkr_contact(Real overlap, JkrScales s) {
+  return jkr_contact_from_root(jkr_sqrt_x_of_d(overlap / s.deltaC), s);
 }
 
 // Johnson's total energy (elastic minus work of adhesion) along the JKR
@@ -129,7 +134,7 @@ KOKKOS_INLINE_FUNCTION Real hertz_energy(Real overlap, Real Rstar, Real Estar) {
 // 0), else Hertz. Radius and force, as jkr_contact.
 KOKKOS_INLINE_FUNCTION JkrContact elastic_contact(Real overlap, bool adhesive, JkrScales s, Real Rstar, Real Estar) {
   if (adhesive) return jkr_contact(overlap, s);
-  return JkrContact{hertz_contact_radius(overlap, Rstar), hertz_force(overlap, Rstar, Estar)};
+  return JkrContact{hertz_contact_radius(overlap, Rstar), hertz_force(overlap, Rstar, Estar), Real(0)};
 }
 
 // --- Normal damping ------------------------------------------------------
@@ -148,6 +153,15 @@ KOKKOS_INLINE_FUNCTION Real damping_alpha(Real e) {
 KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient(Real e, Real mstar, Real a, Real Estar) {
   const Real kN = Real(4.0 / 3.0) * Estar * a;
   return Real(1.41421356237309504880) * damping_alpha(e) * math::sqrt(mstar * kN);
+}
+
+// The same for a JKR contact from its root y = sqrt(a/a0) (JkrContact::root):
+// sqrt(m* (4/3) E* a0 y^2) = sqrt(m* (4/3) E* a0) y. The square root no
+// longer waits for the JKR root, which shortens a contact's longest chain of
+// dependent operations. prefactor = sqrt(2) alpha(e) (damping_prefactor).
+KOKKOS_INLINE_FUNCTION Real damping_prefactor(Real e) { return Real(1.41421356237309504880) * damping_alpha(e); }
+KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient_jkr(Real prefactor, Real mstar, Real a0, Real y, Real Estar) {
+  return prefactor * math::sqrt(mstar * (Real(4.0 / 3.0) * Estar * a0)) * y;
 }
 
 }  // namespace coagflow::law

@@ -77,33 +77,82 @@ struct PairEvaluator {
   PosView x;
   VecView v, om;
   RealView R, mass;
-  Kokkos::View<int*, MemSpace> offsets, nbr;
+  Kokkos::View<int*, MemSpace> offsets, nbr, evaluators;
   Box box;
   PairLawParams pp;
   law::LubricationParams lub;
   bool lub_on = true, lub_t = false, implicit_lubrication = true;
   Real reach_gap = 0, dt_history = 0;
+  int evaluator_count = 0;  // the range of operator()
   ContactStore cs;
   LubricationLinks links;
   PairResults out;
 
-  KOKKOS_INLINE_FUNCTION void operator()(int a, Real& ov_max, int& ovf) const {
-    for (int k = offsets(a + 1) - 1; k >= offsets(a); --k) {  // rows are sorted: partners above a come last
-      const int b = nbr(k);
-      if (b < a) break;
-      evaluate(a, b, k, ov_max, ovf);
+  // Geometry of one entry, computed ahead of its laws (see operator()).
+  struct Geometry {
+    Vec3 d;     // from a to b (minimum image)
+    Real u;     // |d|
+    Real root;  // JKR root sqrt(a/a0) where a contact is possible, else 0
+  };
+  // Entries per block: on a CPU the geometry and JKR roots of a block are
+  // computed first, in a loop of independent iterations, so that the
+  // processor overlaps their long chains of divisions and roots (about half
+  // of a contact's latency); on a GPU a thread takes one entry at a time.
+#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
+  static constexpr int kBlock = 1;
+#else
+  static constexpr int kBlock = 16;
+#endif
+
+  // Runs over NeighborList::evaluators: a is the e-th particle with a partner above it.
+  KOKKOS_FORCEINLINE_FUNCTION void operator()(int e, Real& ov_max, int& ovf) const {
+    const int a = evaluators(e);
+    const int first = offsets(a);
+    int k = offsets(a + 1) - 1;  // rows are sorted: partners above a come last
+    // A particle without contacts (most, in a dilute scene) needs no slot
+    // search per entry; a contact made during this row is with that entry's
+    // partner only, so the flag stays right for the others.
+    const bool a_has_contacts = cs.any(a);
+    const Real Ra = R(a);
+    Geometry g[kBlock];
+    // Entries k, k-1, ... with partners above a, a block at a time, in the
+    // same (descending) order as one at a time: slots are taken in that order.
+    while (k >= first && nbr(k) > a) {
+      int count = 0;
+      for (; count < kBlock && k - count >= first; ++count) {
+        const int b = nbr(k - count);
+        if (b < a) break;
+        g[count] = geometry(a, b, Ra);
+      }
+      for (int c = 0; c < count; ++c, --k) evaluate(a, nbr(k), k, g[c], a_has_contacts, ov_max, ovf);
     }
   }
 
-  KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, Real& ov_max, int& ovf) const {
-    Vec3 d;
-    box.delta(x, a, b, d.x, d.y, d.z);
-    const Real u = norm(d);
+  KOKKOS_FORCEINLINE_FUNCTION Geometry geometry(int a, int b, Real Ra) const {
+    Geometry g;
+    box.delta(x, a, b, g.d.x, g.d.y, g.d.z);
+    g.u = norm(g.d);
+    g.root = 0;
+    if (pp.adhesive) {
+      const Real Rb = R(b);
+      const Real overlap = -(g.u - Ra - Rb);
+      const law::JkrScales js = pp.jkr_scales_for(Ra * Rb / (Ra + Rb));
+      // A contact exists after this step only if overlap >= -deltaC.
+      if (overlap >= -js.deltaC) g.root = law::jkr_sqrt_x_of_d(overlap / js.deltaC);
+    }
+    return g;
+  }
+
+  KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, const Geometry& g, bool a_has_contacts, Real& ov_max,
+                                            int& ovf) const {
+    const Vec3 d = g.d;
+    const Real u = g.u;
     const Real Ra = R(a), Rb = R(b);
     const Real h = u - Ra - Rb;
-    int slot = cs.find(a, b);
+    int slot = a_has_contacts ? cs.find(a, b) : -1;
     const bool had_contact = slot >= 0;
-    links.coefficient(k) = 0;
+    // Without lubrication the links stay zero from their allocation: no store.
+    if (lub_on) links.coefficient(k) = 0;
     if (slot < 0 && h > reach_gap) {
       out.state(k) = kPairNoForce;
       return;
@@ -153,16 +202,21 @@ struct PairEvaluator {
     Vec3 Ma;      // pure moments on a (twisting, rolling); -Ma on b
     Vec3 Flub;    // tangential lubrication force on a
     if (contact) {
-      const law::JkrContact ec = law::elastic_contact(overlap, pp.adhesive, js, Rstar, pp.Estar);
+      const law::JkrContact ec = pp.adhesive ? law::jkr_contact_from_root(g.root, js)
+                                             : law::elastic_contact(overlap, false, js, Rstar, pp.Estar);
       const Real ac = ec.radius, Fne = ec.force;
       Fn += Fne;
       if (!pp.adhesive && pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
       const Real mstar = mass(a) * mass(b) / (mass(a) + mass(b));
-      const Real etaN = pp.damping ? law::normal_damping_coefficient(pp.restitution, mstar, ac, pp.Estar) : Real(0);
+      Real etaN = 0;
+      if (pp.damping)
+        etaN = pp.adhesive ? law::normal_damping_coefficient_jkr(pp.damping_prefactor, mstar, js.a0, ec.root, pp.Estar)
+                           : law::normal_damping_coefficient(pp.restitution, mstar, ac, pp.Estar);
       Fn += etaN * wn;  // -etaN w_n on a, written as a normal component
       if (pp.sliding || pp.twisting || pp.rolling) {
-        const law::TangentialCoefficients tc = law::tangential_coefficients(
-            ac, js.a0, pp.Gstar, etaN, Fne, js.FC, Rstar, pp.friction, pp.rolling_angle);
+        const law::TangentialCoefficients tc =
+            law::tangential_coefficients(ac, js.a0, pp.Gstar, etaN, Fne, js.FC, Rstar, pp.friction, pp.rolling_angle,
+                                         pp.adhesive ? ec.root : Real(-1));
         if (pp.sliding) {
           const law::SlidingResult sr =
               law::sliding_force(Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)), n, wt,
@@ -223,11 +277,13 @@ struct PairGather {
   LubricationLinks links;
   PairResults res;
   bool torques_without_contact = false;  // tangential lubrication is on
+  bool links_on = true;                  // lubrication is on (else the links stay zero)
 
   struct Sum {
     Vec3 force, torque;
     Real link_coefficients = 0;  // sum of the row's lubrication coefficients
     bool overflow = false;
+    bool any = false;            // some entry carried a force (else force and torque are zero)
   };
 
   KOKKOS_FORCEINLINE_FUNCTION Sum operator()(int i) const {
@@ -237,9 +293,10 @@ struct PairGather {
       if (j > i) {  // i is the pair's a: its own entry
         const int state = res.state(k);
         if (state == kPairNoForce) continue;
+        s.any = true;
         s.force += load3(res.force_a, k);
         if (state >= 0 || torques_without_contact) s.torque += load3(res.torque_a, k);
-        s.link_coefficients += links.coefficient(k);
+        if (links_on) s.link_coefficients += links.coefficient(k);
         continue;
       }
       const int m = mirror(k);  // i is b: the partner's entry
@@ -268,15 +325,18 @@ struct PairGather {
         if (own >= 0) cs.reset_slot(i, own, -1);
       }
       if (state == kPairNoForce) {
-        links.coefficient(k) = 0;
+        if (links_on) links.coefficient(k) = 0;
         continue;
       }
+      s.any = true;
       s.force -= load3(res.force_a, m);
       if (state >= 0 || torques_without_contact) s.torque += load3(res.torque_b, m);
-      const Real c = links.coefficient(m);
-      links.coefficient(k) = c;
-      if (c != Real(0)) store3(links.normal, k, load3(links.normal, m));
-      s.link_coefficients += c;
+      if (links_on) {
+        const Real c = links.coefficient(m);
+        links.coefficient(k) = c;
+        if (c != Real(0)) store3(links.normal, k, load3(links.normal, m));
+        s.link_coefficients += c;
+      }
     }
     return s;
   }
@@ -289,7 +349,8 @@ inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList&
                                          const LubricationLinks& links, const PairResults& res) {
   PairEvaluator e;
   e.x = P.x; e.v = P.v; e.om = P.omega; e.R = P.radius; e.mass = P.mass;
-  e.offsets = nl.offsets; e.nbr = nl.neighbors; e.box = nl.box;
+  e.offsets = nl.offsets; e.nbr = nl.neighbors; e.evaluators = nl.evaluators; e.box = nl.box;
+  e.evaluator_count = nl.evaluator_count();
   e.pp = ip.pair; e.lub = ip.lub; e.lub_on = ip.lubrication; e.lub_t = ip.lubrication_tangential;
   e.implicit_lubrication = implicit_lubrication;
   e.reach_gap = ip.pair_reach_gap; e.dt_history = dt_history;
@@ -298,15 +359,16 @@ inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList&
 }
 inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C, const InteractionParams& ip,
                                    const LubricationLinks& links, const PairResults& res) {
-  return PairGather{nl.offsets, nl.neighbors, nl.mirror, C, links, res, ip.lubrication && ip.lubrication_tangential};
+  return PairGather{nl.offsets, nl.neighbors, nl.mirror, C, links, res, ip.lubrication && ip.lubrication_tangential,
+                    ip.lubrication};
 }
 
-// Pass 1 over all particles.
-inline PairForceStats evaluate_pairs(int n, const PairEvaluator& e) {
+// Pass 1 over the particles with a partner above them.
+inline PairForceStats evaluate_pairs(const PairEvaluator& e) {
   Real max_ov = 0;
   int overflow = 0;
-  Kokkos::parallel_reduce("coagflow::pair_forces", Kokkos::RangePolicy<ExecSpace>(0, n), e, Kokkos::Max<Real>(max_ov),
-                          Kokkos::Max<int>(overflow));
+  Kokkos::parallel_reduce("coagflow::pair_forces", Kokkos::RangePolicy<ExecSpace>(0, e.evaluator_count), e,
+                          Kokkos::Max<Real>(max_ov), Kokkos::Max<int>(overflow));
   PairForceStats stats;
   stats.max_overlap_ratio = math::max(max_ov, Real(0));
   stats.overflow = overflow > 0 ? 1 : 0;  // the Max reducer starts from the lowest int
@@ -324,7 +386,7 @@ inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList
   links.ensure(nl.total_pairs());  // a no-op when the caller's links are large enough
   res.ensure(nl.total_pairs());
   PairForceStats stats =
-      evaluate_pairs(P.n, make_pair_evaluator(P, nl, C, ip, dt_history, implicit_lubrication, links, res));
+      evaluate_pairs(make_pair_evaluator(P, nl, C, ip, dt_history, implicit_lubrication, links, res));
   const PairGather gather = make_pair_gather(nl, C, ip, links, res);
   auto F = P.force;
   auto T = P.torque;

@@ -157,9 +157,11 @@ struct TangentialCoefficients {
 // Without adhesion (Hertz: a0 = 0, FC = 0) the rolling spring and its cap are
 // zero (kR = 0 instead of 0/0): a Hertz contact has only rolling damping, and
 // that too is capped to zero by Mroll_cap = 0 in rolling_moment.
+// root: sqrt(a/a0) when the caller has it (JkrContact::root), so that
+// (a/a0)^(3/2) = root^3 needs no division and square root; < 0: computed here.
 KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients(Real a, Real a0, Real Gstar, Real etaN,
                                                                       Real Fne, Real FC, Real Rstar, Real mu,
-                                                                      Real theta_crit) {
+                                                                      Real theta_crit, Real root = Real(-1)) {
   TangentialCoefficients c;
   const Real load = math::fabs(Fne + Real(2) * FC);
   c.kT = Real(8) * Gstar * a;
@@ -169,8 +171,12 @@ KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients(Real a, Re
   c.etaQ = Real(0.5) * c.etaT * a * a;
   c.Mtw_cap = Real(2) / Real(3) * a * mu * load;
   if (a0 > Real(0)) {
-    const Real x = a / a0;
-    c.kR = Real(4) * FC * x * math::sqrt(x) * Rstar;
+    if (root >= Real(0)) {
+      c.kR = Real(4) * FC * (root * root * root) * Rstar;
+    } else {
+      const Real x = a / a0;
+      c.kR = Real(4) * FC * x * math::sqrt(x) * Rstar;
+    }
   } else {
     c.kR = Real(0);
   }

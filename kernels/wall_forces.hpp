@@ -63,12 +63,20 @@ struct WallEvaluator {
   // so they do not crowd the fused kernels' hot path.
   KOKKOS_FORCEINLINE_FUNCTION Sum operator()(int i) const {
     Sum s;
+    Real H_up, H_lo;
+    if (!clear(i, H_up, H_lo)) near_walls(i, R(i), H_up, H_lo, s);
+    return s;  // clear: all zero, penetration 0
+  }
+
+  // True when no wall law acts on particle i (its Sum is all zero); else the
+  // gaps to the upper and lower wall for near_walls.
+  KOKKOS_FORCEINLINE_FUNCTION bool clear(int i, Real& H_up, Real& H_lo) const {
     const Real Ri = R(i);
-    const Real H_up = Real(L - x(i, 1) - Ri), H_lo = Real(x(i, 1) - Ri);
+    const PosReal y = row3(x, i)[1];
+    H_up = Real(L - y - Ri);
+    H_lo = Real(y - Ri);
     if (implicit_lubrication) { wl.lower(i) = 0; wl.upper(i) = 0; }
-    if (H_up > reach_gap && H_lo > reach_gap && cs.wall_contact(i) == 0) return s;  // clear: penetration 0
-    near_walls(i, Ri, H_up, H_lo, s);
-    return s;
+    return H_up > reach_gap && H_lo > reach_gap && cs.wall_contact(i) == 0;
   }
 
   KOKKOS_INLINE_FUNCTION void near_walls(int i, Real Ri, Real H_up, Real H_lo, Sum& s) const {
@@ -133,10 +141,13 @@ struct WallEvaluator {
           const Real ac = ec.radius, Fne = ec.force;
           Fn += Fne;
           if (!jkr && wp.hamaker > 0) Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
-          const Real etaN = pp.damping ? law::normal_damping_coefficient(pp.restitution, mass(i), ac, wp.Estar) : Real(0);
+          Real etaN = 0;
+          if (pp.damping)
+            etaN = jkr ? law::normal_damping_coefficient_jkr(pp.damping_prefactor, mass(i), js.a0, ec.root, wp.Estar)
+                       : law::normal_damping_coefficient(pp.restitution, mass(i), ac, wp.Estar);
           Fn += etaN * wn;
           const law::TangentialCoefficients tc = law::tangential_coefficients(
-              ac, js.a0, wp.Gstar, etaN, Fne, js.FC, Ri, pp.friction, pp.rolling_angle);
+              ac, js.a0, wp.Gstar, etaN, Fne, js.FC, Ri, pp.friction, pp.rolling_angle, jkr ? ec.root : Real(-1));
           if (pp.sliding) {
             const law::SlidingResult sr = law::sliding_force(load3(cs.wall_slide, i), n, wt, tc.kT, tc.etaT, tc.Fcrit, dt_history);
             Ft += sr.force;

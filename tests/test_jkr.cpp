@@ -206,6 +206,26 @@ TEST(NormalDamping, AlphaPolynomialAndCoefficient) {
               tol(1e-12, 1e-6) * normal_damping_coefficient(0.5, mstar, a, Estar));
 }
 
+TEST(NormalDamping, JkrFormFromTheRootEqualsTheGeneralForm) {
+  // The pair and wall kernels take eta_N from the JKR root y = sqrt(a/a0):
+  // sqrt(m* (4/3) E* a0) y. Across the whole stable branch (d from the
+  // pull-off point -1 to deep compression) it must equal the general form at
+  // a = a0 y^2 to round-off.
+  const JkrScales s = jkr_scales(1e-4, 62.5e-9, 8.3e8);
+  const double mstar = 4.1e-18, Estar = 8.3e8;
+  for (double e : {0.1, 0.5, 0.9}) {
+    for (double d = -1.0; d <= 40.0; d += 0.37) {
+      const JkrContact c = jkr_contact(d * s.deltaC, s);
+      EXPECT_NEAR(c.radius, s.a0 * c.root * c.root, tol(1e-15, 1e-6) * c.radius) << "d = " << d;
+      const double general = normal_damping_coefficient(e, mstar, c.radius, Estar);
+      EXPECT_NEAR(normal_damping_coefficient_jkr(damping_prefactor(e), mstar, s.a0, c.root, Estar), general,
+                  tol(1e-14, 1e-6) * general)
+          << "e = " << e << ", d = " << d;
+    }
+  }
+  EXPECT_EQ(elastic_contact(1e-10, false, s, 62.5e-9, Estar).root, 0.0) << "Hertz has no JKR root";
+}
+
 TEST(NormalDamping, HertzDashpotRestitutionIndependentOfSpeed) {
   // One-dimensional Hertz + eta_N collision of the relative coordinate,
   // m* ddot(delta) = -F_Hertz - eta_N(a(delta)) dot(delta), integrated by RK4.

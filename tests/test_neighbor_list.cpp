@@ -118,6 +118,18 @@ TEST_P(NeighborListAgainstBruteForce, SamePairsAsMinimumImageSearch) {
       if (m < off(j) || m >= off(j + 1) || nb(m) != i || mi(m) != k) ++wrong;
     }
   EXPECT_EQ(wrong, 0) << "mirror entries of " << nl.total_pairs();
+  // The evaluators are exactly the particles with a partner above them, in
+  // ascending order (pass 1 of the pair loop runs over them only).
+  std::vector<int> want_evaluators;
+  for (int i = 0; i < n; ++i)
+    for (int k = off(i); k < off(i + 1); ++k)
+      if (nb(k) > i) {
+        want_evaluators.push_back(i);
+        break;
+      }
+  auto ev = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.evaluators);
+  ASSERT_EQ(nl.evaluator_count(), static_cast<int>(want_evaluators.size()));
+  for (int e = 0; e < nl.evaluator_count(); ++e) EXPECT_EQ(ev(e), want_evaluators[e]) << "evaluator " << e;
 }
 
 INSTANTIATE_TEST_SUITE_P(Configurations, NeighborListAgainstBruteForce,

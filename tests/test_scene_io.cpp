@@ -383,6 +383,11 @@ TEST(DerivedScales, FloatPositionsAreWarnedAboutDoubleOnesAreNot) {
   // Float is fine only where a near-wall particle moves > 100 quanta a step.
   const Scene fast_shear = load_scene("", {"flow.shear_rate=1e7"});
   EXPECT_EQ(position_precision_warning(fast_shear, derive_scales(fast_shear), std::numeric_limits<float>::epsilon()), "");
+  // Without shear there is nothing to resolve: no warning, in any precision
+  // (it once fired for every scene at rest, double included).
+  const Scene at_rest = load_scene("", {"flow.shear_rate=0", "time.end_time=1e-6"});
+  EXPECT_EQ(position_precision_warning(at_rest, derive_scales(at_rest), std::numeric_limits<double>::epsilon()), "");
+  EXPECT_EQ(position_precision_warning(at_rest, derive_scales(at_rest), std::numeric_limits<float>::epsilon()), "");
 }
 
 TEST(DerivedScales, ExplicitStepIsSetByTheFastestProcess) {

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <random>
 #include <vector>
 
@@ -361,4 +363,52 @@ TEST(ExplicitStability, ClusterAtTheClampFailsAtThePaperStep) {
   const double G = Scene{}.flow.shear_rate;
   EXPECT_NEAR(spin[0] / (-G / 2), 1.0, 0.1);
   EXPECT_NEAR(spin[1] / spin[0], 1.0, 0.02) << "both integrators give the same rotation";
+}
+
+// ================================================================ the guard
+
+TEST(ExplicitStability, DragAloneBoundsTheStepWithoutLubrication) {
+  // Without lubrication the rate bound is the drag's c_d/m = 1/tau, checked
+  // once per particle order instead of in every step's kernel: it must still
+  // stop a step above 2 tau at once, and let one below it run.
+  Scene sc;
+  sc.lubrication.enabled = false;
+  const double R = sc.particles.radius, L = 40 * R;
+  const double m = 4.0 / 3.0 * kPi * R * R * R * sc.particles.density;
+  const double tau = m / (6 * kPi * sc.flow.viscosity * R);
+  const std::vector<double> x = {0.5 * L, 0.5 * L, 0.5 * L};
+  auto bad = make_system(sc, x, {}, {}, {}, L, options(Integrator::Explicit, 2.2 * tau));
+  try {
+    bad->step();
+    ADD_FAILURE() << "dt = 2.2 tau must be refused";
+  } catch (const InstabilityError& e) {
+    EXPECT_NE(std::string(e.what()).find("damping rate"), std::string::npos) << e.what();
+  }
+  auto good = make_system(sc, x, {}, {}, {}, L, options(Integrator::Explicit, 1.8 * tau));
+  EXPECT_NO_THROW(good->run(50));
+}
+
+TEST(Guard, QuickGuardCodeIsTheFullClassification) {
+  // The fused kernel's short test must return guard_code's answer for every
+  // state: sane, non-finite anywhere, outside the walls, too fast, and a
+  // spin whose square overflows while it is finite.
+  const double L = 1e-5, vmax = 10;
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> coords = {0.5 * L, 0.0, L, -1e-9, L + 1e-9, nan, inf, -inf};
+  const std::vector<double> speeds = {0.0, 3.0, -9.9, 10.0, 10.5, nan, inf, -inf};
+  const std::vector<double> spins = {0.0, 1e6, 1e200, nan, inf};
+  int cases = 0, not_ok = 0;
+  for (double cx : coords)
+    for (double cy : coords)
+      for (double s : speeds)
+        for (double w : spins) {
+          const PosReal xp[3] = {PosReal(cx), PosReal(cy), PosReal(0.25 * L)};
+          const Vec3 x(Real(cx), Real(cy), Real(0.25 * L)), v(Real(0.3 * s), Real(s), Real(0)), om(Real(w), 0, Real(w));
+          const int full = guard_code(x, v, om, Real(L), Real(vmax));
+          EXPECT_EQ(quick_guard_code(xp, v, om, Real(L), Real(vmax * vmax), Real(vmax)), full)
+              << "x " << cx << " y " << cy << " v " << s << " spin " << w;
+          ++cases;
+          not_ok += full != kGuardOk;
+        }
+  EXPECT_GT(not_ok, cases / 2) << "most cases must be failures of some kind";
 }

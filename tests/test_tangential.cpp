@@ -293,6 +293,17 @@ TEST(TangentialCoefficients, MatchPhysicsFormulas) {
   // At zero load (x = 1 gives F_ne = 0) the rolling stiffness is 4 F_C R*.
   const TangentialCoefficients c1 = tangential_coefficients(a0, a0, Gs, etaN, 0, FC, Rs, mu, th);
   EXPECT_NEAR(c1.kR, 4 * FC * Rs, kTol * c1.kR);
+  // Given the JKR root sqrt(a/a0) (as the contact kernels pass it), kR uses
+  // root^3 = (a/a0)^(3/2): the same coefficients to round-off.
+  for (Real xr : {Real(0.3), Real(0.8), Real(1.0), Real(2.5)}) {
+    const Real ar = xr * a0;
+    const TangentialCoefficients g = tangential_coefficients(ar, a0, Gs, etaN, Fne, FC, Rs, mu, th);
+    const TangentialCoefficients r = tangential_coefficients(ar, a0, Gs, etaN, Fne, FC, Rs, mu, th, std::sqrt(xr));
+    EXPECT_NEAR(r.kR, g.kR, kTol * g.kR) << "a/a0 = " << xr;
+    EXPECT_NEAR(r.Mroll_cap, g.Mroll_cap, kTol * g.Mroll_cap);
+    EXPECT_EQ(r.kT, g.kT);
+    EXPECT_EQ(r.Fcrit, g.Fcrit);
+  }
 }
 
 // ------------------------------------------------------ contact velocity signs

@@ -1,0 +1,145 @@
+// TimeStepper::advance: a run of explicit steps whose closing kick and the
+// next step's opening kick and drift share one kernel. It must give the
+// trajectory of the same number of single steps to the bit (same positions,
+// velocities, forces, contact histories and neighbour builds), whatever the
+// batch lengths, with contacts forming and breaking and the list rebuilt.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "core/placement.hpp"
+#include "tests/test_support.hpp"
+
+using namespace coagflow;
+using coagflow::testing::make_system;
+using coagflow::testing::TestSystem;
+
+namespace {
+
+// An adhesive, uncharged suspension in fast shear with random velocities of
+// ~5 m/s at a small explicit step, without lubrication (which would keep the
+// spheres apart at these speeds): contacts form within a few hundred steps
+// and the list is rebuilt several times.
+std::unique_ptr<TestSystem> sheared_suspension(Integrator integ) {
+  Scene sc;
+  sc.particles.radius = 50e-9;
+  sc.particles.surface_energy = 1e-3;
+  sc.scene.volume_fraction = 0.2;
+  sc.flow.shear_rate = 2e6;
+  sc.walls.lower = "adhesive";
+  sc.walls.surface_energy = 1e-3;
+  sc.particles.surface_potential = 0;
+  sc.lubrication.enabled = false;
+  const int n = 80;
+  const double R = sc.particles.radius;
+  const double L = std::cbrt(n * 4.0 / 3.0 * kPi * R * R * R / sc.scene.volume_fraction);
+  PlacementRequest req;
+  req.n = n, req.L = L, req.radius = R, req.min_gap = 0.02 * R, req.seed = 11;
+  const HostConfiguration conf = random_placement(req);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> jiggle(0.0, 5.0);
+  std::vector<double> v(conf.x.size(), 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) v[3 * i + d] = jiggle(rng) + (d == 0 ? sc.flow.shear_rate * conf.x[3 * i + 1] : 0.0);
+  StepperOptions o;
+  o.integrator = integ;
+  o.dt = 1e-11;
+  o.speed_limit = 100 * sc.flow.shear_rate * L;
+  return make_system(sc, conf.x, v, {}, {}, L, o);
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+std::vector<double> contact_springs(const TestSystem& s) {
+  std::vector<double> out = TestSystem::copy(s.C.slide);
+  for (double r : TestSystem::copy(s.C.roll)) out.push_back(r);
+  for (double t : TestSystem::copy(s.C.twist)) out.push_back(t);
+  return out;
+}
+
+}  // namespace
+
+TEST(FusedSteps, AdvanceMatchesSingleStepsToTheBit) {
+  auto single = sheared_suspension(Integrator::Explicit);
+  auto fused = sheared_suspension(Integrator::Explicit);
+  std::vector<double> upper_single, upper_fused;
+  const int total = 3000;
+  int contacts = 0;  // the most seen at once
+  for (int k = 0; k < total; ++k) {
+    upper_single.push_back(single->step().upper_wall_force_x);
+    if (k % 50 == 0) {
+      int now = 0;
+      for (int i = 0; i < single->P.n; ++i) now += single->contacts_of(i);
+      contacts = std::max(contacts, now);
+    }
+  }
+  // Batches of assorted lengths, including 1 (the unfused step).
+  const int batches[] = {1, 7, 250, 3, 1, 600, 2, 2136};
+  int done = 0;
+  for (int b : batches) {
+    fused->stepper->advance(b, fused->flow, [&](const StepStats& st) { upper_fused.push_back(st.upper_wall_force_x); });
+    done += b;
+  }
+  ASSERT_EQ(done, total);
+  ASSERT_EQ(fused->stepper->steps(), single->stepper->steps());
+
+  EXPECT_GT(contacts, 0) << "the run must exercise contacts";
+  EXPECT_GT(single->stepper->neighbors().builds, 2) << "and neighbour rebuilds";
+
+  EXPECT_EQ(fused->stepper->neighbors().builds, single->stepper->neighbors().builds);
+  EXPECT_TRUE(same_bits(fused->x(), single->x()));
+  EXPECT_TRUE(same_bits(fused->v(), single->v()));
+  EXPECT_TRUE(same_bits(fused->omega(), single->omega()));
+  EXPECT_TRUE(same_bits(fused->force(), single->force()));
+  EXPECT_TRUE(same_bits(fused->torque(), single->torque()));
+  EXPECT_TRUE(same_bits(contact_springs(*fused), contact_springs(*single)));
+  EXPECT_TRUE(same_bits(upper_fused, upper_single)) << "the per-step statistics arrive in order";
+}
+
+TEST(FusedSteps, ImplicitAdvanceIsSingleSteps) {
+  auto single = sheared_suspension(Integrator::Implicit);
+  auto batched = sheared_suspension(Integrator::Implicit);
+  single->run(120);
+  int calls = 0;
+  batched->stepper->advance(120, batched->flow, [&](const StepStats&) { ++calls; });
+  EXPECT_EQ(calls, 120);
+  EXPECT_TRUE(same_bits(batched->x(), single->x()));
+  EXPECT_TRUE(same_bits(batched->v(), single->v()));
+}
+
+TEST(FusedSteps, TheGuardStillStopsAFusedRun) {
+  // A particle pushed along x by 1e-8 N runs up to its terminal speed F/(6 pi
+  // eta R) = 4.2 m/s, past the guard's 2 m/s after ~25 steps: the guard must
+  // stop the batch with the error a single step gives, at the same step.
+  Scene sc;
+  const double R = sc.particles.radius, L = 40 * R;
+  StepperOptions o;
+  o.integrator = Integrator::Explicit;
+  o.dt = 1e-10;
+  o.speed_limit = 2.0;
+  const std::vector<double> x = {0.5 * L, 0.5 * L, 0.5 * L};
+  long long stopped[2] = {-1, -1};
+  for (int fusedrun = 0; fusedrun < 2; ++fusedrun) {
+    auto sys = make_system(sc, x, {}, {}, {}, L, o);
+    VecView push("test::push", 1);
+    auto hp = Kokkos::create_mirror_view(push);
+    hp(0, 0) = 1e-8, hp(0, 1) = 0, hp(0, 2) = 0;
+    Kokkos::deep_copy(push, hp);
+    sys->stepper->set_external_force(push);
+    try {
+      if (fusedrun) sys->stepper->advance(100000, sys->flow, [](const StepStats&) {});
+      else for (int k = 0; k < 100000; ++k) sys->step();
+    } catch (const InstabilityError& e) {
+      stopped[fusedrun] = sys->stepper->steps();
+      EXPECT_NE(std::string(e.what()).find("faster than the guard"), std::string::npos) << e.what();
+    }
+  }
+  ASSERT_GT(stopped[0], 5) << "the single steps must trip the speed guard after a while";
+  EXPECT_EQ(stopped[1], stopped[0]);
+}
