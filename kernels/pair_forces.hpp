@@ -92,7 +92,8 @@ struct PairEvaluator {
   struct Geometry {
     Vec3 d;     // from a to b (minimum image)
     Real u;     // |d|
-    Real root;  // JKR root sqrt(a/a0) where a contact is possible, else 0
+    Real root;  // JKR root sqrt(a/a0) where a contact is possible, else 0;
+                // < 0: not taken yet (evaluate takes it if a contact forms)
   };
   // Entries per block: on a CPU the geometry and JKR roots of a block are
   // computed first, in a loop of independent iterations, so that the
@@ -114,6 +115,21 @@ struct PairEvaluator {
     // partner only, so the flag stays right for the others.
     const bool a_has_contacts = cs.any(a);
     const Real Ra = R(a);
+    if (!a_has_contacts) {
+      // No contact to evaluate (a new one is rare): one entry at a time, the
+      // root taken only for a contact that forms; blocks would only add their
+      // bookkeeping to pairs that mostly have none.
+      for (; k >= first; --k) {
+        const int b = nbr(k);
+        if (b < a) break;
+        Geometry g;
+        box.delta(x, a, b, g.d.x, g.d.y, g.d.z);
+        g.u = norm(g.d);
+        g.root = -1;  // taken in evaluate, if a contact forms
+        evaluate(a, b, k, g, false, ov_max, ovf);
+      }
+      return;
+    }
     Geometry g[kBlock];
     // Entries k, k-1, ... with partners above a, a block at a time, in the
     // same (descending) order as one at a time: slots are taken in that order.
@@ -202,8 +218,9 @@ struct PairEvaluator {
     Vec3 Ma;      // pure moments on a (twisting, rolling); -Ma on b
     Vec3 Flub;    // tangential lubrication force on a
     if (contact) {
-      const law::JkrContact ec = pp.adhesive ? law::jkr_contact_from_root(g.root, js)
-                                             : law::elastic_contact(overlap, false, js, Rstar, pp.Estar);
+      const law::JkrContact ec =
+          pp.adhesive ? law::jkr_contact_from_root(g.root >= 0 ? g.root : law::jkr_sqrt_x_of_d(overlap / js.deltaC), js)
+                      : law::elastic_contact(overlap, false, js, Rstar, pp.Estar);
       const Real ac = ec.radius, Fne = ec.force;
       Fn += Fne;
       if (!pp.adhesive && pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
