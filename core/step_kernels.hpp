@@ -48,6 +48,17 @@ KOKKOS_FORCEINLINE_FUNCTION int quick_guard_code(const PosReal* x, const Vec3& v
   return guard_code(Vec3(x[0], x[1], x[2]), v, om, L, vmax);
 }
 
+// The drift of particle i: x += dt v, in PosReal (in the mixed build a step,
+// v dt ~ 1e-14 m, is far below a float position's resolution), wrapped into
+// the periodic box. Returns the squared non-affine displacement since the
+// last list build (the rebuild test).
+KOKKOS_FORCEINLINE_FUNCTION Real drift_particle(int i, PosReal* xi, const Vec3& v, Real dt, const Box& box,
+                                                const NeighborList::DisplacementCheck& moved) {
+  const PosReal px = box.wrap_position(xi[0] + dt * v.x), py = xi[1] + dt * v.y, pz = box.wrap_position(xi[2] + dt * v.z);
+  xi[0] = px; xi[1] = py; xi[2] = pz;
+  return moved.nonaffine2(i, px, py, pz);
+}
+
 struct StepSummary {
   Real max_penetration = 0;  // largest wall overlap / R
   Real upper_force_x = 0;    // x-force of the upper wall on the particles (sum)
@@ -106,9 +117,8 @@ struct ForceAssembly {
   Real dt = 0, L = 0, vmax = 0, vmax2 = 0;  // vmax2 = vmax^2
 
   // The common case (no external force, no pair or wall load) adds nothing:
-  // each term is added only where it exists, and the zero-valued sums are
-  // never formed, which halves the instructions of a particle in a dilute
-  // scene.
+  // each term is added only where it exists and zero-valued sums are never
+  // formed (perf/RESULTS.md §0, fifth session).
   KOKKOS_FORCEINLINE_FUNCTION void operator()(int i, StepSummary& s) const {
     PosReal* const xi = row3(x, i);
     Vec3 f, t;
@@ -162,10 +172,7 @@ struct ForceAssembly {
       if (drift_next) {
         vi += hm * f;
         wi += hI * t;
-        const PosReal px = box.wrap_position(xi[0] + dt * vi.x), py = xi[1] + dt * vi.y,
-                      pz = box.wrap_position(xi[2] + dt * vi.z);
-        xi[0] = px; xi[1] = py; xi[2] = pz;
-        const Real d2 = moved.nonaffine2(i, px, py, pz);
+        const Real d2 = drift_particle(i, xi, vi, dt, box, moved);
         if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
       }
       store3(v, i, vi);
@@ -188,13 +195,7 @@ struct KickDrift {
     const Vec3 vi = load3(v, i) + hm * load3(F, i), wi = load3(om, i) + hI * load3(T, i);
     store3(v, i, vi);
     store3(om, i, wi);
-    // The update in PosReal: in the mixed build a step (v dt ~ 1e-14 m) is
-    // far below a float position's resolution.
-    PosReal* const xi = row3(x, i);
-    const PosReal px = box.wrap_position(xi[0] + dt * vi.x), py = xi[1] + dt * vi.y,
-                  pz = box.wrap_position(xi[2] + dt * vi.z);
-    xi[0] = px; xi[1] = py; xi[2] = pz;
-    const Real d2 = moved.nonaffine2(i, px, py, pz);
+    const Real d2 = drift_particle(i, row3(x, i), vi, dt, box, moved);
     if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
   }
 };
@@ -210,12 +211,9 @@ struct Drift {
   KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
     const Vec3 vi = load3(v, i);
     PosReal* const xi = row3(x, i);
-    const PosReal px = box.wrap_position(xi[0] + dt * vi.x), py = xi[1] + dt * vi.y,
-                  pz = box.wrap_position(xi[2] + dt * vi.z);
-    xi[0] = px; xi[1] = py; xi[2] = pz;
-    const Real d2 = moved.nonaffine2(i, px, py, pz);
+    const Real d2 = drift_particle(i, xi, vi, dt, box, moved);
     if (d2 > s.max_nonaffine2) s.max_nonaffine2 = d2;
-    const int g = guard_code(Vec3(px, py, pz), vi, load3(om, i), L, vmax);
+    const int g = guard_code(Vec3(xi[0], xi[1], xi[2]), vi, load3(om, i), L, vmax);
     if (g < s.guard) { s.guard = g; s.guard_particle = i; }
   }
 };
