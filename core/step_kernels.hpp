@@ -1,11 +1,13 @@
 #pragma once
-// The per-particle kernels of a time step, fused so that a step runs three
-// or four parallel regions instead of ten (each region costs a fork/join,
+// The per-particle kernels of a time step, fused so that a step runs two to
+// four parallel regions instead of ten (each region costs a fork/join,
 // and at N ~ 1e3-1e4 the work of one is only a few tens of microseconds):
 //  - ForceAssembly: external force + explicit drag + the pair gather (pass 2
 //    of kernels/pair_forces.hpp) + the wall laws, stored into P.force and
 //    P.torque; optionally the closing half kick of velocity Verlet and the
-//    stability guard on the new state;
+//    stability guard on the new state, and then (drift_next) the next
+//    step's opening kick and drift, so that a run of explicit steps takes
+//    two regions a step (TimeStepper::advance);
 //  - KickDrift: the opening half kick and the drift of velocity Verlet;
 //  - Drift: the position update of the implicit integrator and the guard.
 // KickDrift and Drift also measure how far the particle has strayed from the
