@@ -1,11 +1,11 @@
 #pragma once
 // Particle state as a structure of Kokkos Views. Positions are absolute (m);
 // x and z are periodic in [0, L), y lies between the walls at 0 and L.
-#include <cstddef>
 #include <stdexcept>
 #include <string>
 
 #include "core/types.hpp"
+#include "core/vec3.hpp"
 
 namespace coagflow {
 
@@ -61,9 +61,8 @@ struct Box {
   // PosReal and rounded to Real only once short.
   template <class Positions>
   KOKKOS_FORCEINLINE_FUNCTION void delta(const Positions& x, int a, int b, Real& dx, Real& dy, Real& dz) const {
-    // Rows of the position View are packed (row3, core/vec3.hpp).
-    const PosReal* xa = x.data() + 3 * static_cast<std::size_t>(a);
-    const PosReal* xb = x.data() + 3 * static_cast<std::size_t>(b);
+    const PosReal* xa = row3(x, a);
+    const PosReal* xb = row3(x, b);
     dx = Real(wrap_delta(xb[0] - xa[0]));
     dy = Real(xb[1] - xa[1]);
     dz = Real(wrap_delta(xb[2] - xa[2]));

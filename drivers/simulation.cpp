@@ -279,6 +279,7 @@ int Simulation::run() {
                      rows_.empty() ? "-" : std::to_string((long long)rows_.back()[5]).c_str());
         last_progress = now;
       }
+      auto sort_due = [&](long long step) { return scene_.time.sort_every > 0 && step % scene_.time.sort_every == 0; };
       if (!fluid_) {
         // Without a fluid the flow is fixed: run up to the next step at which
         // the loop has something to do (an output row, a snapshot, the end,
@@ -292,10 +293,10 @@ int Simulation::run() {
           const double ts = static_cast<double>(step) * dt;
           return ts < stats_.next_output_t - 0.5 * dt && ts < stats_.next_snapshot_t - 0.5 * dt &&
                  (end_step < 0 || step < end_step) &&
-                 !(scene_.time.sort_every > 0 && step % scene_.time.sort_every == 0);
+                 !sort_due(step);
         };
         while (k < cap && quiet(s0 + k)) ++k;
-        if (scene_.time.sort_every > 0 && s0 % scene_.time.sort_every == 0) sort_particles();
+        if (sort_due(s0)) sort_particles();
         stepper_->advance(static_cast<int>(k), flow_, [&](const StepStats& st) {
           last_ = st;
           stats_.eta_force_sum += st.upper_wall_force_x;
@@ -305,7 +306,7 @@ int Simulation::run() {
       }
       // One fluid step's worth of particle steps with the fluid frozen.
       for (int k = 0; k < substeps; ++k) {
-        if (scene_.time.sort_every > 0 && stepper_->steps() % scene_.time.sort_every == 0) sort_particles();
+        if (sort_due(stepper_->steps())) sort_particles();
         if (fluid_) update_flow_at_particles();
         last_ = stepper_->step(flow_);
         if (fluid_) {

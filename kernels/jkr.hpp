@@ -150,16 +150,16 @@ KOKKOS_INLINE_FUNCTION Real damping_alpha(Real e) {
 
 // eta_N = sqrt(2) alpha(e) sqrt(m* k_N), k_N = (4/3) E* a (a = contact radius).
 // The sqrt(2) is Tsuji's effective-mass convention as in LAMMPS [PHYSICS.md].
+KOKKOS_INLINE_FUNCTION Real damping_prefactor(Real e) { return Real(1.41421356237309504880) * damping_alpha(e); }
 KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient(Real e, Real mstar, Real a, Real Estar) {
   const Real kN = Real(4.0 / 3.0) * Estar * a;
-  return Real(1.41421356237309504880) * damping_alpha(e) * math::sqrt(mstar * kN);
+  return damping_prefactor(e) * math::sqrt(mstar * kN);
 }
 
 // The same for a JKR contact from its root y = sqrt(a/a0) (JkrContact::root):
 // sqrt(m* (4/3) E* a0 y^2) = sqrt(m* (4/3) E* a0) y. The square root no
 // longer waits for the JKR root, which shortens a contact's longest chain of
-// dependent operations. prefactor = sqrt(2) alpha(e) (damping_prefactor).
-KOKKOS_INLINE_FUNCTION Real damping_prefactor(Real e) { return Real(1.41421356237309504880) * damping_alpha(e); }
+// dependent operations. prefactor = damping_prefactor(e), cached per scene.
 KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient_jkr(Real prefactor, Real mstar, Real a0, Real y, Real Estar) {
   return prefactor * math::sqrt(mstar * (Real(4.0 / 3.0) * Estar * a0)) * y;
 }

@@ -122,11 +122,7 @@ struct PairEvaluator {
       for (; k >= first; --k) {
         const int b = nbr(k);
         if (b < a) break;
-        Geometry g;
-        box.delta(x, a, b, g.d.x, g.d.y, g.d.z);
-        g.u = norm(g.d);
-        g.root = -1;  // taken in evaluate, if a contact forms
-        evaluate(a, b, k, g, false, ov_max, ovf);
+        evaluate(a, b, k, geometry(a, b, Ra, false), false, ov_max, ovf);
       }
       return;
     }
@@ -138,16 +134,22 @@ struct PairEvaluator {
       for (; count < kBlock && k - count >= first; ++count) {
         const int b = nbr(k - count);
         if (b < a) break;
-        g[count] = geometry(a, b, Ra);
+        g[count] = geometry(a, b, Ra, true);
       }
       for (int c = 0; c < count; ++c, --k) evaluate(a, nbr(k), k, g[c], a_has_contacts, ov_max, ovf);
     }
   }
 
-  KOKKOS_FORCEINLINE_FUNCTION Geometry geometry(int a, int b, Real Ra) const {
+  // take_root: also the JKR root where a contact is possible (else root = -1,
+  // and evaluate takes it only if a contact forms).
+  KOKKOS_FORCEINLINE_FUNCTION Geometry geometry(int a, int b, Real Ra, bool take_root) const {
     Geometry g;
     box.delta(x, a, b, g.d.x, g.d.y, g.d.z);
     g.u = norm(g.d);
+    if (!take_root) {
+      g.root = -1;
+      return g;
+    }
     g.root = 0;
     if (pp.adhesive) {
       const Real Rb = R(b);
