@@ -17,6 +17,10 @@ option(COAGFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(COAGFLOW_BUILD_PERF "Build the Google Benchmark suite" ON)
 option(COAGFLOW_FORCE_SERIAL "Run every kernel on Kokkos::Serial" OFF)
 option(COAGFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# -march=native: the host's vector units and FMA (about 8-10% faster on the
+# LAMMPS comparison scenes, perf/RESULTS.md). Turn it off for a binary that
+# must run on another machine; CUDA builds never take it.
+option(COAGFLOW_NATIVE "Compile host code for this machine's processor (-march=native)" ON)
 
 # Kokkos: users with their own pass -DKokkos_ROOT=...; scripts/setup.sh
 # builds one into ~/.cache/coagflow/kokkos-openmp.
@@ -68,6 +72,22 @@ if(COAGFLOW_MIXED_PRECISION)
 endif()
 if(COAGFLOW_FORCE_SERIAL)
   target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_FORCE_SERIAL)
+endif()
+# No errno from the maths library (coagflow never reads it): sqrt is then
+# one instruction instead of a test and a possible call, and loops of roots
+# vectorize (PairEvaluator's JKR roots). Results are the same to the bit.
+if(NOT "CUDA" IN_LIST Kokkos_DEVICES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(coagflow_lib PUBLIC -fno-math-errno)
+endif()
+if(COAGFLOW_NATIVE AND NOT "CUDA" IN_LIST Kokkos_DEVICES)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native COAGFLOW_HAS_MARCH_NATIVE)
+  if(COAGFLOW_HAS_MARCH_NATIVE)
+    # No contraction of a*b+c into FMA: results stay the same to the bit
+    # across code paths (fused steps, one row order) and exact cancellations
+    # (Newton's third law, torque balance) stay exact.
+    target_compile_options(coagflow_lib PUBLIC -march=native -ffp-contract=off)
+  endif()
 endif()
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/drivers/main.cpp)

@@ -5,6 +5,14 @@
 #include <cstring>
 #include <Kokkos_Core.hpp>
 
+// A loop whose iterations the compiler should run in vector lanes (OpenMP
+// simd on the host; nothing on a GPU, where a thread is already a lane).
+#if defined(_OPENMP) && !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+#define COAGFLOW_SIMD_LOOP _Pragma("omp simd")
+#else
+#define COAGFLOW_SIMD_LOOP
+#endif
+
 namespace coagflow::math {
 
 KOKKOS_INLINE_FUNCTION double sqrt(double x) { return ::sqrt(x); }
@@ -19,13 +27,16 @@ namespace detail {
 KOKKOS_INLINE_FUNCTION double cbrt_positive_normal(double x) {
   unsigned long long bits;
   memcpy(&bits, &x, sizeof bits);
-  bits = ((bits >> 32) / 3 + 715094163ULL) << 32;
+  // The high word's division in 32 bits (the same value: it fits), which
+  // vector units have, so that loops over this function vectorize.
+  const unsigned hi = static_cast<unsigned>(bits >> 32) / 3u + 715094163u;
+  bits = static_cast<unsigned long long>(hi) << 32;
   double t;
   memcpy(&t, &bits, sizeof t);
-  for (int k = 0; k < 2; ++k) {
-    const double t3 = t * t * t;
-    t *= (t3 + 2 * x) / (2 * t3 + x);
-  }
+  double t3 = t * t * t;  // two Halley steps, written out (no inner loop to vectorize)
+  t *= (t3 + 2 * x) / (2 * t3 + x);
+  t3 = t * t * t;
+  t *= (t3 + 2 * x) / (2 * t3 + x);
   memcpy(&bits, &t, sizeof bits);
   bits = ((bits >> 32) + 1) << 32;
   memcpy(&t, &bits, sizeof t);
@@ -48,6 +59,16 @@ KOKKOS_INLINE_FUNCTION double cbrt(double x) {
 #endif
 }
 KOKKOS_INLINE_FUNCTION float cbrt(float x) { return ::cbrtf(x); }
+// Cube root of x known to lie in [1e-300, 1e300]: no branch, so a loop of
+// them vectorizes on the host (the JKR roots of PairEvaluator's blocks).
+KOKKOS_INLINE_FUNCTION double cbrt_in_range(double x) {
+#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
+  return ::cbrt(x);
+#else
+  return detail::cbrt_positive_normal(x);
+#endif
+}
+KOKKOS_INLINE_FUNCTION float cbrt_in_range(float x) { return ::cbrtf(x); }
 KOKKOS_INLINE_FUNCTION double exp(double x) { return ::exp(x); }
 KOKKOS_INLINE_FUNCTION float exp(float x) { return ::expf(x); }
 KOKKOS_INLINE_FUNCTION double log(double x) { return ::log(x); }

@@ -55,11 +55,16 @@ KOKKOS_INLINE_FUNCTION Real jkr_d_of_x(Real x) {
 // stable and unstable branches meet (the pull-off point); below it there is
 // no contact solution, so d is clamped to -1 (the caller has broken the
 // contact by then).
+// In double, d is also clamped to at most 1e100, far beyond any contact a
+// run survives (the overlap guard stops it at a few per cent of R), so that
+// the cube root's argument stays in range: the function then has no branch
+// and vectorizes (PairEvaluator takes a block of roots in one loop).
 KOKKOS_INLINE_FUNCTION Real jkr_sqrt_x_of_d(Real d) {
   d = math::max(d, Real(-1));
+  if (sizeof(Real) == 8) d = math::min(d, Real(1e100));
   const Real P = d / Real(2.0 * kCbrt6);
   const Real D = Real(1.0 / 1296.0) + (P / Real(3)) * (P / Real(3)) * (P / Real(3));
-  const Real q = math::cbrt(Real(1.0 / 36.0) + math::sqrt(math::max(D, Real(0))));
+  const Real q = math::cbrt_in_range(Real(1.0 / 36.0) + math::sqrt(math::max(D, Real(0))));
   // Real root of the resolvent cubic, written as (1/18)/(u^2 - uv + v^2) = u + v
   // to avoid the cancellation of Cardano's u + v for large |P|.
   const Real m = Real(1.0 / 18.0) / (q * q + P / Real(3) + P * P / (Real(9) * q * q));

@@ -21,9 +21,11 @@
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
+#include "kernels/contact_batch.hpp"
 #include "kernels/interaction_params.hpp"
 #include "kernels/jkr.hpp"
 #include "kernels/lubrication.hpp"
+#include "kernels/pair_contact_law.hpp"
 #include "kernels/tangential.hpp"
 #include "kernels/vdw.hpp"
 
@@ -92,22 +94,50 @@ struct PairEvaluator {
   struct Geometry {
     Vec3 d;     // from a to b (minimum image)
     Real u;     // |d|
-    Real root;  // JKR root sqrt(a/a0) where a contact is possible, else 0;
-                // < 0: not taken yet (evaluate takes it if a contact forms)
+    Real root;  // JKR root sqrt(a/a0) of the entry's overlap, used if it is
+                // in contact; < 0: not taken (evaluate takes it if needed)
   };
   // Entries per block: on a CPU the geometry and JKR roots of a block are
-  // computed first, in a loop of independent iterations, so that the
-  // processor overlaps their long chains of divisions and roots (about half
-  // of a contact's latency); on a GPU a thread takes one entry at a time.
+  // computed first, the roots in one vector loop, which also overlaps their
+  // long chains of divisions and roots (about half of a contact's latency);
+  // on a GPU a thread takes one entry at a time.
 #if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
   static constexpr int kBlock = 1;
 #else
   static constexpr int kBlock = 16;
 #endif
 
-  // Runs over NeighborList::evaluators: a is the e-th particle with a partner above it.
-  KOKKOS_FORCEINLINE_FUNCTION void operator()(int e, Real& ov_max, int& ovf) const {
-    const int a = evaluators(e);
+#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
+  static constexpr int kRowsPerCall = 1;
+#else
+  static constexpr int kRowsPerCall = 8;  // rows whose contacts share batches
+#endif
+  bool batch_contacts = true;  // host: the full model's contacts in vector batches (tests turn it off)
+
+  // Calls for the whole evaluator list: operator()(call) takes its rows
+  // kRowsPerCall * call, ... (the rows of particles with a partner above).
+  int call_count() const { return (evaluator_count + kRowsPerCall - 1) / kRowsPerCall; }
+
+  KOKKOS_FORCEINLINE_FUNCTION void operator()(int call, Real& ov_max, int& ovf) const {
+    const int e0 = call * kRowsPerCall, e1 = math::min(e0 + kRowsPerCall, evaluator_count);
+#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
+    for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), nullptr, ov_max, ovf);
+#else
+    ContactBatch batch;
+    ContactBatch* const to_batch = batch_contacts && full_model() ? &batch : nullptr;
+    for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), to_batch, ov_max, ovf);
+    if (to_batch) flush(batch);
+#endif
+  }
+
+  // The whole model is on (JKR, damping, sliding, twisting, rolling): contacts
+  // can take law::pair_contact_load<true>, which vectorizes.
+  KOKKOS_INLINE_FUNCTION bool full_model() const {
+    return pp.adhesive && pp.damping && pp.sliding && pp.twisting && pp.rolling;
+  }
+
+  // The entries of row a with partners above a.
+  KOKKOS_FORCEINLINE_FUNCTION void evaluate_row(int a, ContactBatch* batch, Real& ov_max, int& ovf) const {
     const int first = offsets(a);
     int k = offsets(a + 1) - 1;  // rows are sorted: partners above a come last
     // A particle without contacts (most, in a dilute scene) needs no slot
@@ -122,11 +152,12 @@ struct PairEvaluator {
       for (; k >= first; --k) {
         const int b = nbr(k);
         if (b < a) break;
-        evaluate(a, b, k, geometry(a, b, Ra, false), false, ov_max, ovf);
+        evaluate(a, b, k, geometry(a, b), false, batch, ov_max, ovf);
       }
       return;
     }
     Geometry g[kBlock];
+    Real depth[kBlock], root[kBlock];  // overlap / deltaC and its JKR root, per entry
     // Entries k, k-1, ... with partners above a, a block at a time, in the
     // same (descending) order as one at a time: slots are taken in that order.
     while (k >= first && nbr(k) > a) {
@@ -134,35 +165,41 @@ struct PairEvaluator {
       for (; count < kBlock && k - count >= first; ++count) {
         const int b = nbr(k - count);
         if (b < a) break;
-        g[count] = geometry(a, b, Ra, true);
+        g[count] = geometry(a, b);
+        if (pp.adhesive && !batch) depth[count] = relative_depth(Ra, R(b), g[count].u);
       }
-      for (int c = 0; c < count; ++c, --k) evaluate(a, nbr(k), k, g[c], a_has_contacts, ov_max, ovf);
+      if (pp.adhesive && !batch) {
+        // The roots of the block in one loop without branches, which the
+        // compiler vectorizes; an entry uses its root only if it is in
+        // contact (overlap >= -deltaC, i.e. depth >= -1), where it is the
+        // root evaluate() would take, to the bit. (A batch takes the roots
+        // of its contacts in its own vector loop.)
+        COAGFLOW_SIMD_LOOP
+        for (int c = 0; c < count; ++c) root[c] = law::jkr_sqrt_x_of_d(depth[c]);
+        for (int c = 0; c < count; ++c) g[c].root = root[c];
+      }
+      for (int c = 0; c < count; ++c, --k) evaluate(a, nbr(k), k, g[c], a_has_contacts, batch, ov_max, ovf);
     }
   }
 
-  // take_root: also the JKR root where a contact is possible (else root = -1,
-  // and evaluate takes it only if a contact forms).
-  KOKKOS_FORCEINLINE_FUNCTION Geometry geometry(int a, int b, Real Ra, bool take_root) const {
+  // Separation of an entry; root = -1: evaluate() takes the JKR root itself
+  // if a contact forms.
+  KOKKOS_FORCEINLINE_FUNCTION Geometry geometry(int a, int b) const {
     Geometry g;
     box.delta(x, a, b, g.d.x, g.d.y, g.d.z);
     g.u = norm(g.d);
-    if (!take_root) {
-      g.root = -1;
-      return g;
-    }
-    g.root = 0;
-    if (pp.adhesive) {
-      const Real Rb = R(b);
-      const Real overlap = -(g.u - Ra - Rb);
-      const law::JkrScales js = pp.jkr_scales_for(Ra * Rb / (Ra + Rb));
-      // A contact exists after this step only if overlap >= -deltaC.
-      if (overlap >= -js.deltaC) g.root = law::jkr_sqrt_x_of_d(overlap / js.deltaC);
-    }
+    g.root = -1;
     return g;
   }
 
-  KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, const Geometry& g, bool a_has_contacts, Real& ov_max,
-                                            int& ovf) const {
+  // overlap / deltaC of a pair at centre distance u (adhesive scenes).
+  KOKKOS_FORCEINLINE_FUNCTION Real relative_depth(Real Ra, Real Rb, Real u) const {
+    const Real overlap = -(u - Ra - Rb);
+    return overlap / pp.jkr_scales_for(Ra * Rb / (Ra + Rb)).deltaC;
+  }
+
+  KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, const Geometry& g, bool a_has_contacts,
+                                            ContactBatch* batch, Real& ov_max, int& ovf) const {
     const Vec3 d = g.d;
     const Real u = g.u;
     const Real Ra = R(a), Rb = R(b);
@@ -177,24 +214,14 @@ struct PairEvaluator {
     }
     const Vec3 n = (Real(1) / u) * d;
     const Real overlap = -h;
-    // Lever arms of the contact forces: the contact point lies in the middle
-    // of the overlap, arm_a + arm_b = u. Then a rigidly rotating pair has
-    // w_t = 0 exactly (its springs stay relaxed) and the tangential force
-    // with its torques conserves angular momentum exactly; with arms R_a, R_b
-    // both fail by O(overlap/R).
-    const Real arm_a = Ra - Real(0.5) * overlap, arm_b = Rb - Real(0.5) * overlap;
     const Vec3 va = load3(v, a), vb = load3(v, b), oma = load3(om, a), omb = load3(om, b);
-    const Vec3 w = law::contact_velocity_pair(va, vb, oma, omb, arm_a, arm_b, n);
-    const Real wn = dot(w, n);
-    const Vec3 wt = w - wn * n;
-    const Real Rstar = Ra * Rb / (Ra + Rb);
     const Real Rmin = math::min(Ra, Rb);
     if (overlap / Rmin > ov_max) ov_max = overlap / Rmin;
 
     // Contact state: JKR hysteresis (form at overlap >= 0, break below
     // -deltaC), or Hertz contact while overlapping without adhesion.
     law::JkrScales js{0, 0, 0};
-    if (pp.adhesive) js = pp.jkr_scales_for(Rstar);
+    if (pp.adhesive) js = pp.jkr_scales_for(Ra * Rb / (Ra + Rb));
     bool contact = slot >= 0;
     if (pp.adhesive) {
       if (!contact && overlap >= 0) contact = true;
@@ -214,77 +241,84 @@ struct PairEvaluator {
       cs.reset_slot(a, slot, -1);
       slot = -1;
     }
+    out.state(k) = contact ? slot : (had_contact ? kPairBroken : kPairNoContact);
 
-    Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
-    Vec3 Ft;      // tangential force on a
-    Vec3 Ma;      // pure moments on a (twisting, rolling); -Ma on b
-    Vec3 Flub;    // tangential lubrication force on a
-    if (contact) {
-      const law::JkrContact ec =
-          pp.adhesive ? law::jkr_contact_from_root(g.root >= 0 ? g.root : law::jkr_sqrt_x_of_d(overlap / js.deltaC), js)
-                      : law::elastic_contact(overlap, false, js, Rstar, pp.Estar);
-      const Real ac = ec.radius, Fne = ec.force;
-      Fn += Fne;
-      if (!pp.adhesive && pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
-      const Real mstar = mass(a) * mass(b) / (mass(a) + mass(b));
-      Real etaN = 0;
-      if (pp.damping)
-        etaN = pp.adhesive ? law::normal_damping_coefficient_jkr(pp.damping_prefactor, mstar, js.a0, ec.root, pp.Estar)
-                           : law::normal_damping_coefficient(pp.restitution, mstar, ac, pp.Estar);
-      Fn += etaN * wn;  // -etaN w_n on a, written as a normal component
-      if (pp.sliding || pp.twisting || pp.rolling) {
-        const law::TangentialCoefficients tc =
-            law::tangential_coefficients(ac, js.a0, pp.Gstar, etaN, Fne, js.FC, Rstar, pp.friction, pp.rolling_angle,
-                                         pp.adhesive ? ec.root : Real(-1));
-        if (pp.sliding) {
-          const law::SlidingResult sr =
-              law::sliding_force(Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)), n, wt,
-                                 tc.kT, tc.etaT, tc.Fcrit, dt_history);
-          Ft += sr.force;
-          for (int c = 0; c < 3; ++c) cs.slide(a, slot, c) = sr.spring[c];
-        }
-        const Vec3 dOm = oma - omb;
-        if (pp.twisting) {
-          const law::TwistResult tr =
-              law::twisting_moment(cs.twist(a, slot), dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt_history);
-          Ma += tr.moment * n;
-          cs.twist(a, slot) = tr.angle;
-        }
-        if (pp.rolling && tc.kR > 0) {
-          const law::RollResult rr =
-              law::rolling_moment(Vec3(cs.roll(a, slot, 0), cs.roll(a, slot, 1), cs.roll(a, slot, 2)), n,
-                                  law::tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt_history);
-          Ma += rr.moment;
-          for (int c = 0; c < 3; ++c) cs.roll(a, slot, c) = rr.angle[c];
-        }
-      }
-    } else if (h < pp.dlvo_cutoff_gap) {
-      if (pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
-      if (pp.double_layer_on) Fn += law::edl_force(math::max(h, Real(0)), Rstar, pp.double_layer);
-    }
-
+    law::PairLubricationTerms lt;
     if (lub_on && h < lub.eps_out * Rmin) {
       const Real c = law::lub_normal_pair_coefficient(h, Ra, Rb, lub);
       links.coefficient(k) = c;
       store3(links.normal, k, n);
-      if (!implicit_lubrication) Fn += c * wn;
+      lt.normal_in_force = !implicit_lubrication;
+      lt.c = c;
       if (lub_t) {  // PHYSICS.md §5: on w with arms R_a, R_b, torques R_a n x F on a, R_b n x F on b
         const Vec3 w_lub = law::contact_velocity_pair(va, vb, oma, omb, Ra, Rb, n);
-        Flub = (-law::lub_tangential_pair_coefficient(h, Ra, Rb, lub)) * law::tangential_part(w_lub, n);
+        lt.tangential = (-law::lub_tangential_pair_coefficient(h, Ra, Rb, lub)) * law::tangential_part(w_lub, n);
       }
     }
 
-    // Tangential forces turn both spheres the same way (arm n x F_t on each).
-    // Without a contact and without tangential lubrication the torques are
-    // zero: they are not stored (PairGather knows), which halves the memory
-    // traffic of the DLVO-only pairs that dominate dilute scenes.
-    store3(out.force_a, k, (-Fn) * n + Ft + Flub);
-    if (contact || lub_t) {
-      store3(out.torque_a, k, arm_a * cross(n, Ft) + Ra * cross(n, Flub) + Ma);
-      store3(out.torque_b, k, arm_b * cross(n, Ft) + Rb * cross(n, Flub) - Ma);
+    if (contact) {
+      const law::PairSprings old{Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)),
+                                 Vec3(cs.roll(a, slot, 0), cs.roll(a, slot, 1), cs.roll(a, slot, 2)), cs.twist(a, slot)};
+#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+      if (batch) {  // the root and the law run in the batch's vector loop (flush)
+        if (batch->count == ContactBatch::kCapacity) flush(*batch);
+        batch->add(a, k, slot, n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, js, old, lt);
+        return;
+      }
+#endif
+      const Real y = pp.adhesive ? (g.root >= 0 ? g.root : law::jkr_sqrt_x_of_d(overlap / js.deltaC)) : Real(0);
+      const law::PairContactLoad L =
+          full_model() ? law::pair_contact_load<true>(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old,
+                                                      lt, pp, js, dt_history)
+                       : law::pair_contact_load<false>(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old,
+                                                       lt, pp, js, dt_history);
+      store_contact(a, k, slot, L);
+      return;
     }
-    out.state(k) = contact ? slot : (had_contact ? kPairBroken : kPairNoContact);
+
+    // No contact: DLVO within its cut-off, lubrication within its window.
+    Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
+    if (h < pp.dlvo_cutoff_gap) {
+      if (pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
+      if (pp.double_layer_on) Fn += law::edl_force(math::max(h, Real(0)), Rstar_of(Ra, Rb), pp.double_layer);
+    }
+    if (lt.normal_in_force) {
+      const Real wn = dot(law::contact_velocity_pair(va, vb, oma, omb, Ra - Real(0.5) * overlap,
+                                                     Rb - Real(0.5) * overlap, n), n);
+      Fn += lt.c * wn;
+    }
+    // Without tangential lubrication the torques are zero: they are not
+    // stored (PairGather knows), which halves the memory traffic of the
+    // DLVO-only pairs that dominate dilute scenes.
+    store3(out.force_a, k, (-Fn) * n + lt.tangential);
+    if (lub_t) {
+      store3(out.torque_a, k, Ra * cross(n, lt.tangential));
+      store3(out.torque_b, k, Rb * cross(n, lt.tangential));
+    }
   }
+
+  static KOKKOS_INLINE_FUNCTION Real Rstar_of(Real Ra, Real Rb) { return Ra * Rb / (Ra + Rb); }
+
+  KOKKOS_FORCEINLINE_FUNCTION void store_contact(int a, int k, int slot, const law::PairContactLoad& L) const {
+    store3(out.force_a, k, L.force_a);
+    store3(out.torque_a, k, L.torque_a);
+    store3(out.torque_b, k, L.torque_b);
+    for (int c = 0; c < 3; ++c) {
+      cs.slide(a, slot, c) = L.springs.slide[c];
+      cs.roll(a, slot, c) = L.springs.roll[c];
+    }
+    cs.twist(a, slot) = L.springs.twist;
+  }
+
+#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+  // The batch's contact laws in one vector loop, then their results stored.
+  void flush(ContactBatch& B) const {
+    COAGFLOW_SIMD_LOOP
+    for (int c = 0; c < B.count; ++c) B.solve(c, pp, dt_history);
+    for (int c = 0; c < B.count; ++c) store_contact(B.a[c], B.k[c], B.slot[c], B.result(c));
+    B.count = 0;
+  }
+#endif
 };
 
 // Pass 2, per particle: the pair force and torque on i, summed over its row.
@@ -386,7 +420,7 @@ inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C
 inline PairForceStats evaluate_pairs(const PairEvaluator& e) {
   Real max_ov = 0;
   int overflow = 0;
-  Kokkos::parallel_reduce("coagflow::pair_forces", Kokkos::RangePolicy<ExecSpace>(0, e.evaluator_count), e,
+  Kokkos::parallel_reduce("coagflow::pair_forces", Kokkos::RangePolicy<ExecSpace>(0, e.call_count()), e,
                           Kokkos::Max<Real>(max_ov), Kokkos::Max<int>(overflow));
   PairForceStats stats;
   stats.max_overlap_ratio = math::max(max_ov, Real(0));
@@ -401,11 +435,13 @@ inline PairForceStats evaluate_pairs(const PairEvaluator& e) {
 // this stand-alone form serves tests and benchmarks.
 inline PairForceStats compute_pair_forces(const Particles& P, const NeighborList& nl, const ContactStore& C,
                                           const InteractionParams& ip, Real dt_history, bool implicit_lubrication,
-                                          LubricationLinks links, PairResults res = PairResults{}) {
+                                          LubricationLinks links, PairResults res = PairResults{},
+                                          bool batch_contacts = true) {
   links.ensure(nl.total_pairs());  // a no-op when the caller's links are large enough
   res.ensure(nl.total_pairs());
-  PairForceStats stats =
-      evaluate_pairs(make_pair_evaluator(P, nl, C, ip, dt_history, implicit_lubrication, links, res));
+  PairEvaluator evaluator = make_pair_evaluator(P, nl, C, ip, dt_history, implicit_lubrication, links, res);
+  evaluator.batch_contacts = batch_contacts;
+  PairForceStats stats = evaluate_pairs(evaluator);
   const PairGather gather = make_pair_gather(nl, C, ip, links, res);
   auto F = P.force;
   auto T = P.torque;

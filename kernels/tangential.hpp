@@ -146,6 +146,26 @@ struct TangentialCoefficients {
   Real Mroll_cap;  // rolling cap (N m)
 };
 
+namespace detail {
+// Every coefficient, given the rolling stiffness kR.
+KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients_given_kR(Real a, Real Gstar, Real etaN, Real Fne,
+                                                                               Real FC, Real Rstar, Real mu,
+                                                                               Real theta_crit, Real kR) {
+  TangentialCoefficients c;
+  const Real load = math::fabs(Fne + Real(2) * FC);
+  c.kT = Real(8) * Gstar * a;
+  c.etaT = etaN;
+  c.Fcrit = mu * load;
+  c.kQ = Real(0.5) * c.kT * a * a;
+  c.etaQ = Real(0.5) * c.etaT * a * a;
+  c.Mtw_cap = Real(2) / Real(3) * a * mu * load;
+  c.kR = kR;
+  c.etaR = etaN * Rstar * Rstar;
+  c.Mroll_cap = c.kR * theta_crit;
+  return c;
+}
+}  // namespace detail
+
 // Coefficients of one contact from its current state (PHYSICS.md §6):
 // a contact radius, a0 zero-load JKR radius, Gstar effective shear modulus,
 // etaN normal damping, Fne elastic normal force (positive = repulsive),
@@ -159,30 +179,27 @@ struct TangentialCoefficients {
 // that too is capped to zero by Mroll_cap = 0 in rolling_moment.
 // root: sqrt(a/a0) when the caller has it (JkrContact::root), so that
 // (a/a0)^(3/2) = root^3 needs no division and square root; < 0: computed here.
+
+// A JKR contact from its root y = sqrt(a/a0): kR = 4 F_C (a/a0)^{3/2} R* =
+// 4 F_C y^3 R*, no branch (the vector batches of PairEvaluator).
+KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients_jkr(Real a, Real Gstar, Real etaN, Real Fne,
+                                                                          Real FC, Real Rstar, Real mu,
+                                                                          Real theta_crit, Real root) {
+  return detail::tangential_coefficients_given_kR(a, Gstar, etaN, Fne, FC, Rstar, mu, theta_crit,
+                                                  Real(4) * FC * (root * root * root) * Rstar);
+}
+
 KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients(Real a, Real a0, Real Gstar, Real etaN,
                                                                       Real Fne, Real FC, Real Rstar, Real mu,
                                                                       Real theta_crit, Real root = Real(-1)) {
-  TangentialCoefficients c;
-  const Real load = math::fabs(Fne + Real(2) * FC);
-  c.kT = Real(8) * Gstar * a;
-  c.etaT = etaN;
-  c.Fcrit = mu * load;
-  c.kQ = Real(0.5) * c.kT * a * a;
-  c.etaQ = Real(0.5) * c.etaT * a * a;
-  c.Mtw_cap = Real(2) / Real(3) * a * mu * load;
+  if (a0 > Real(0) && root >= Real(0))
+    return tangential_coefficients_jkr(a, Gstar, etaN, Fne, FC, Rstar, mu, theta_crit, root);
+  Real kR = 0;
   if (a0 > Real(0)) {
-    if (root >= Real(0)) {
-      c.kR = Real(4) * FC * (root * root * root) * Rstar;
-    } else {
-      const Real x = a / a0;
-      c.kR = Real(4) * FC * x * math::sqrt(x) * Rstar;
-    }
-  } else {
-    c.kR = Real(0);
+    const Real x = a / a0;
+    kR = Real(4) * FC * x * math::sqrt(x) * Rstar;
   }
-  c.etaR = etaN * Rstar * Rstar;
-  c.Mroll_cap = c.kR * theta_crit;
-  return c;
+  return detail::tangential_coefficients_given_kR(a, Gstar, etaN, Fne, FC, Rstar, mu, theta_crit, kR);
 }
 
 }  // namespace coagflow::law

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
 #include <random>
 #include <vector>
 
@@ -31,14 +33,17 @@ Scene quiet_scene() {
 
 // Prescribes the state, rebuilds the neighbour list and evaluates the pair
 // loop alone; springs advance by dt_history.
-PairForceStats evaluate(TestSystem& s, const V& x, const V& v, const V& om, double dt_history, bool rebuild = true) {
+// batch_contacts = false: every contact one at a time (no vector batches).
+PairForceStats evaluate(TestSystem& s, const V& x, const V& v, const V& om, double dt_history, bool rebuild = true,
+                        bool batch_contacts = true) {
   upload(s.P.x, x);
   upload(s.P.v, v);
   upload(s.P.omega, om);
   if (rebuild) s.stepper->rebuild_neighbors();
   Kokkos::deep_copy(s.P.force, 0.0);
   Kokkos::deep_copy(s.P.torque, 0.0);
-  return compute_pair_forces(s.P, s.stepper->neighbors(), s.C, s.ip, dt_history, false, LubricationLinks{});
+  return compute_pair_forces(s.P, s.stepper->neighbors(), s.C, s.ip, dt_history, false, LubricationLinks{},
+                             PairResults{}, batch_contacts);
 }
 
 struct Vec {
@@ -224,26 +229,32 @@ TEST(PairKernel, LoadedSpringRotatesWithThePair) {
   EXPECT_NEAR(F[2], ft_z, phi * dphi * f0);
 }
 
-// A random dense cluster (polydisperse, straddling the periodic boundary,
-// random velocities and spins, springs loaded over several calls, some at
-// their caps, lubrication on): the pair forces sum to zero and the pair
-// torques conserve angular momentum, sum_i (T_i + r_i x F_i) = 0, to round-off.
-TEST(PairKernel, ClusterConservesMomentumAndAngularMomentum) {
+// A random dense cluster: polydisperse, straddling the periodic boundary,
+// random velocities and spins, lubrication on.
+struct RandomCluster {
   Scene scene = quiet_scene();
-  scene.lubrication.enabled = true;
-  const int n = 40;
-  const double L = 24 * kR;
+  int n = 40;
+  double L = 24 * kR;
+  V xu, x, v, om;  // unwrapped and wrapped positions, velocities, spins
+  std::unique_ptr<TestSystem> sys;
+};
+RandomCluster random_cluster() {
+  RandomCluster c;
+  c.scene.lubrication.enabled = true;
+  const int n = c.n;
+  const double L = c.L;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> uni(0, 1);
   std::normal_distribution<double> gauss(0, 1);
-  V radius(n), xu;  // unwrapped positions
-  const double deltaC = law::jkr_scales(scene.particles.surface_energy, 0.5 * kR,
+  V radius(n);
+  V& xu = c.xu;
+  const double deltaC = law::jkr_scales(c.scene.particles.surface_energy, 0.5 * kR,
                                         law::effective_young(1.6e9, 0.2, 1.6e9, 0.2)).deltaC;
   for (int i = 0; i < n; ++i) radius[i] = kR * (0.85 + 0.3 * uni(rng));
   xu = {0.01 * kR, 0.5 * L, 0.5 * L};  // the seed sits on the periodic boundary x = 0
   for (int i = 1; i < n; ++i) {
     for (int attempt = 0;; ++attempt) {
-      ASSERT_LT(attempt, 100000);
+      if (attempt >= 100000) throw std::runtime_error("random_cluster: no room for a particle");
       const int j = static_cast<int>(uni(rng) * i);
       Vec dir{gauss(rng), gauss(rng), gauss(rng)};
       dir = (1.0 / normv(dir)) * dir;
@@ -257,14 +268,26 @@ TEST(PairKernel, ClusterConservesMomentumAndAngularMomentum) {
       break;
     }
   }
-  V x = xu;
+  c.x = xu;
   for (int i = 0; i < n; ++i)
-    for (int d : {0, 2}) x[3 * i + d] = x[3 * i + d] - L * std::floor(x[3 * i + d] / L);
-  auto sys = testing::make_system(scene, x, {}, {}, radius, L);
-  V v(3 * n), om(3 * n);
-  for (auto& e : v) e = 0.05 * gauss(rng);
-  for (auto& e : om) e = 1e6 * gauss(rng);
-  for (int call = 0; call < 6; ++call) evaluate(*sys, x, v, om, 2e-10);
+    for (int d : {0, 2}) c.x[3 * i + d] = c.x[3 * i + d] - L * std::floor(c.x[3 * i + d] / L);
+  c.sys = testing::make_system(c.scene, c.x, {}, {}, radius, L);
+  c.v.resize(3 * n);
+  c.om.resize(3 * n);
+  for (auto& e : c.v) e = 0.05 * gauss(rng);
+  for (auto& e : c.om) e = 1e6 * gauss(rng);
+  return c;
+}
+
+// The random cluster, springs loaded over several calls, some at their
+// caps: the pair forces sum to zero and the pair torques conserve angular
+// momentum, sum_i (T_i + r_i x F_i) = 0, to round-off.
+TEST(PairKernel, ClusterConservesMomentumAndAngularMomentum) {
+  RandomCluster c = random_cluster();
+  const int n = c.n;
+  const auto& sys = c.sys;
+  const V& xu = c.xu;
+  for (int call = 0; call < 6; ++call) evaluate(*sys, c.x, c.v, c.om, 2e-10);
 
   int bonds = 0;
   for (int i = 0; i < n; ++i) bonds += sys->contacts_of(i);
@@ -285,6 +308,26 @@ TEST(PairKernel, ClusterConservesMomentumAndAngularMomentum) {
   ASSERT_GT(scaleF, 0.0);
   EXPECT_LT(normv(sumF), 1e-14 * scaleF);
   EXPECT_LT(normv(sumL), 1e-13 * scaleL);
+}
+
+// The vector batches of contacts (kernels/contact_batch.hpp) compute what
+// the one-at-a-time path computes, to the bit: forces, torques and springs
+// of the random cluster (polydisperse, lubrication on) over several calls.
+TEST(PairKernel, ContactBatchesMatchOneContactAtATimeToTheBit) {
+  RandomCluster batched = random_cluster(), single = random_cluster();
+  for (int call = 0; call < 6; ++call) {
+    evaluate(*batched.sys, batched.x, batched.v, batched.om, 2e-10, true, true);
+    evaluate(*single.sys, single.x, single.v, single.om, 2e-10, true, false);
+  }
+  int bonds = 0;
+  for (int i = 0; i < batched.n; ++i) bonds += batched.sys->contacts_of(i);
+  ASSERT_GE(bonds / 2, batched.n - 1) << "the cluster must be bonded";
+  auto bits = [](const V& a, const V& b) { return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0; };
+  EXPECT_TRUE(bits(batched.sys->force(), single.sys->force()));
+  EXPECT_TRUE(bits(batched.sys->torque(), single.sys->torque()));
+  for (const auto& springs : {&ContactStore::slide, &ContactStore::roll})
+    EXPECT_TRUE(bits(TestSystem::copy(batched.sys->C.*springs), TestSystem::copy(single.sys->C.*springs)));
+  EXPECT_TRUE(bits(TestSystem::copy(batched.sys->C.twist), TestSystem::copy(single.sys->C.twist)));
 }
 
 // Seeded bonds of a prepared aggregate start relaxed and are the same pairs
