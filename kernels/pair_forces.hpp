@@ -6,7 +6,10 @@
 // orientation: n from a to b), in two kernels without atomics:
 //  1. PairEvaluator: thread a visits the entries of its row with b > a,
 //     updates the contact history in a's table and writes the pair's force
-//     on a and torques on a and b into PairResults, at a's entry.
+//     on a and torques on a and b into PairResults, at a's entry. On a CPU
+//     a thread takes 8 rows a call and runs the laws of their contacts in
+//     vector batches (kernels/contact_batch.hpp), the same law
+//     (kernels/pair_contact_law.hpp) a GPU thread runs one contact at a time.
 //  2. PairGather (called per particle, e.g. from the stepper's fused force
 //     kernel): thread i sums its whole row in row order, reading its own
 //     entries for partners above it and the mirror entry (NeighborList::
@@ -124,7 +127,9 @@ struct PairEvaluator {
     for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), nullptr, ov_max, ovf);
 #else
     ContactBatch batch;
-    ContactBatch* const to_batch = batch_contacts && full_model() ? &batch : nullptr;
+    // Only in double: GCC 12 does not vectorize the float law (the mixed and
+    // float builds run it one contact at a time, which is then faster).
+    ContactBatch* const to_batch = batch_contacts && full_model() && sizeof(Real) == 8 ? &batch : nullptr;
     for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), to_batch, ov_max, ovf);
     if (to_batch) flush(batch);
 #endif
