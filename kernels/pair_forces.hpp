@@ -200,7 +200,7 @@ struct PairEvaluator {
   // overlap / deltaC of a pair at centre distance u (adhesive scenes).
   KOKKOS_FORCEINLINE_FUNCTION Real relative_depth(Real Ra, Real Rb, Real u) const {
     const Real overlap = -(u - Ra - Rb);
-    return overlap / pp.jkr_scales_for(Ra * Rb / (Ra + Rb)).deltaC;
+    return overlap / pp.jkr_scales_for(Rstar_of(Ra, Rb)).deltaC;
   }
 
   KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, const Geometry& g, bool a_has_contacts,
@@ -226,7 +226,7 @@ struct PairEvaluator {
     // Contact state: JKR hysteresis (form at overlap >= 0, break below
     // -deltaC), or Hertz contact while overlapping without adhesion.
     law::JkrScales js{0, 0, 0};
-    if (pp.adhesive) js = pp.jkr_scales_for(Ra * Rb / (Ra + Rb));
+    if (pp.adhesive) js = pp.jkr_scales_for(Rstar_of(Ra, Rb));
     bool contact = slot >= 0;
     if (pp.adhesive) {
       if (!contact && overlap >= 0) contact = true;
