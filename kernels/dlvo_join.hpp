@@ -31,7 +31,7 @@ namespace coagflow::law {
 // double layer at max(h, 0).
 KOKKOS_INLINE_FUNCTION Real dlvo_pair_force(Real h, Real h_cap, Real Ri, Real Rj, Real A,
                                             DoubleLayerParams dl) {
-  const Real Rstar = Ri * Rj / (Ri + Rj);
+  const Real Rstar = reduced_radius(Ri, Rj);
   return vdw_pp_force(math::max(h, h_cap), Ri, Rj, A) + edl_force(math::max(h, Real(0)), Rstar, dl);
 }
 

@@ -27,6 +27,9 @@ KOKKOS_INLINE_FUNCTION Real effective_shear(Real Ei, Real nui, Real Ej, Real nuj
 
 // --- JKR ------------------------------------------------------------------
 
+// The reduced radius R* = Ra Rb / (Ra + Rb) of a pair.
+KOKKOS_INLINE_FUNCTION Real reduced_radius(Real Ra, Real Rb) { return Ra * Rb / (Ra + Rb); }
+
 struct JkrScales {
   Real a0;      // contact radius at zero load, (9 pi gamma R*^2 / E*)^{1/3}
   Real deltaC;  // critical (pull-off) overlap scale, a0^2 / (2 6^{1/3} R*)

@@ -39,6 +39,13 @@ struct PairContactLoad {
   PairSprings springs;
 };
 
+// Lever arm of a contact force on a sphere of radius R: the contact point
+// lies in the middle of the overlap, so the two arms add up to |d|. Then a
+// rigidly rotating pair has w_t = 0 exactly (its springs stay relaxed) and
+// the tangential force with its torques conserves angular momentum exactly;
+// with arms R_a, R_b both fail by O(overlap/R).
+KOKKOS_INLINE_FUNCTION Real contact_arm(Real R, Real overlap) { return R - Real(0.5) * overlap; }
+
 // n: unit normal from a to b; root: JKR root y = sqrt(a/a0) of this overlap
 // (unused for Hertz). kFull: the whole model (JKR with damping, sliding,
 // twisting and rolling) whatever the switches in pp say. Without a run-time
@@ -53,15 +60,11 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Rea
                                                               const JkrScales& js, Real dt) {
   PairSprings springs = old;  // a local copy: GCC's vectorizer takes no stores of whole structs in a loop
   const bool adhesive = kFull || pp.adhesive;
-  // Lever arms: the contact point lies in the middle of the overlap, arm_a +
-  // arm_b = |d|. Then a rigidly rotating pair has w_t = 0 exactly (its springs
-  // stay relaxed) and the tangential force with its torques conserves angular
-  // momentum exactly; with arms R_a, R_b both fail by O(overlap/R).
-  const Real arm_a = Ra - Real(0.5) * overlap, arm_b = Rb - Real(0.5) * overlap;
+  const Real arm_a = contact_arm(Ra, overlap), arm_b = contact_arm(Rb, overlap);
   const Vec3 w = contact_velocity_pair(va, vb, oma, omb, arm_a, arm_b, n);
   const Real wn = dot(w, n);
   const Vec3 wt = w - wn * n;
-  const Real Rstar = Ra * Rb / (Ra + Rb);
+  const Real Rstar = reduced_radius(Ra, Rb);
 
   Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
   Vec3 Ft;      // tangential force on a

@@ -200,7 +200,7 @@ struct PairEvaluator {
   // overlap / deltaC of a pair at centre distance u (adhesive scenes).
   KOKKOS_FORCEINLINE_FUNCTION Real relative_depth(Real Ra, Real Rb, Real u) const {
     const Real overlap = -(u - Ra - Rb);
-    return overlap / pp.jkr_scales_for(Rstar_of(Ra, Rb)).deltaC;
+    return overlap / pp.jkr_scales_for(law::reduced_radius(Ra, Rb)).deltaC;
   }
 
   KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, const Geometry& g, bool a_has_contacts,
@@ -226,7 +226,7 @@ struct PairEvaluator {
     // Contact state: JKR hysteresis (form at overlap >= 0, break below
     // -deltaC), or Hertz contact while overlapping without adhesion.
     law::JkrScales js{0, 0, 0};
-    if (pp.adhesive) js = pp.jkr_scales_for(Rstar_of(Ra, Rb));
+    if (pp.adhesive) js = pp.jkr_scales_for(law::reduced_radius(Ra, Rb));
     bool contact = slot >= 0;
     if (pp.adhesive) {
       if (!contact && overlap >= 0) contact = true;
@@ -285,11 +285,11 @@ struct PairEvaluator {
     Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
     if (h < pp.dlvo_cutoff_gap) {
       if (pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
-      if (pp.double_layer_on) Fn += law::edl_force(math::max(h, Real(0)), Rstar_of(Ra, Rb), pp.double_layer);
+      if (pp.double_layer_on) Fn += law::edl_force(math::max(h, Real(0)), law::reduced_radius(Ra, Rb), pp.double_layer);
     }
     if (lt.normal_in_force) {
-      const Real wn = dot(law::contact_velocity_pair(va, vb, oma, omb, Ra - Real(0.5) * overlap,
-                                                     Rb - Real(0.5) * overlap, n), n);
+      const Real wn = dot(law::contact_velocity_pair(va, vb, oma, omb, law::contact_arm(Ra, overlap),
+                                                     law::contact_arm(Rb, overlap), n), n);
       Fn += lt.c * wn;
     }
     // Without tangential lubrication the torques are zero: they are not
@@ -301,8 +301,6 @@ struct PairEvaluator {
       store3(out.torque_b, k, Rb * cross(n, lt.tangential));
     }
   }
-
-  static KOKKOS_INLINE_FUNCTION Real Rstar_of(Real Ra, Real Rb) { return Ra * Rb / (Ra + Rb); }
 
   KOKKOS_FORCEINLINE_FUNCTION void store_contact(int a, int k, int slot, const law::PairContactLoad& L) const {
     store3(out.force_a, k, L.force_a);
