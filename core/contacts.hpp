@@ -2,10 +2,14 @@
 // Contact state, keyed by the pair (partner id), never by a neighbour-list
 // slot, so it survives neighbour-list rebuilds (LAMMPS lost JKR contacts at
 // rebuilds). Each particle owns kMaxContacts slots. A pair (i, j) has one
-// slot in i's table and one in j's; both hold the same values, written in
-// the pair's canonical orientation (seen from the lower index), because both
-// threads evaluate the pair in that orientation. A thread writes only the
-// slots of its own particle, so no atomics are needed.
+// slot in i's table and one in j's, taken and freed together. Its history
+// (springs, in the pair's canonical orientation: seen from the lower index)
+// lives in the lower index's slot, which the pair loop reads and updates;
+// the higher index's slot holds a copy that mirror_contact_histories()
+// refreshes for those who read whole tables (sorting, checkpoints, tests).
+// Keeping the copy current every step cost 12 % of a contact-rich step
+// (perf/RESULTS.md §0, seventh session). A thread writes only the slots of
+// its own particle, so no atomics are needed.
 #include <stdexcept>
 
 #include "core/types.hpp"
@@ -93,6 +97,22 @@ struct ContactStore {
 #endif
   }
 
+  // Copies the history of pair (i, j < i) from j's slot, where the pair
+  // loop keeps it, into i's slot.
+  KOKKOS_INLINE_FUNCTION void mirror_row(int i) const {
+    for (int s = 0; s < kMaxContacts; ++s) {
+      const int j = partner(i, s);
+      if (j < 0 || j > i) continue;
+      const int t = find(j, i);
+      if (t < 0) continue;  // not in j's table: only a corrupt table lacks it
+      for (int c = 0; c < 3; ++c) {
+        slide(i, s, c) = slide(j, t, c);
+        roll(i, s, c) = roll(j, t, c);
+      }
+      twist(i, s) = twist(j, t);
+    }
+  }
+
 #ifdef COAGFLOW_SSE2_SLOT_SCAN
  private:
   // Bit s set where slot s matched, from four groups of four 32-bit lane masks.
@@ -102,5 +122,13 @@ struct ContactStore {
   }
 #endif
 };
+
+// Makes both slots of every pair hold its history (ContactStore's comment).
+inline void mirror_contact_histories(const ContactStore& C) {
+  const ContactStore cs = C;
+  Kokkos::parallel_for(
+      "coagflow::mirror_contact_histories", Kokkos::RangePolicy<ExecSpace>(0, cs.n),
+      KOKKOS_LAMBDA(int i) { cs.mirror_row(i); });
+}
 
 }  // namespace coagflow

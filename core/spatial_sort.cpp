@@ -134,6 +134,9 @@ void apply_permutation(Particles& P, ContactStore& C, const IntView& new_to_old)
   // slots are free in a dilute suspension, so only the active slots move,
   // through a compact buffer (a full copy of the tables cost ~2.5 steps at
   // N = 1e5). Free slots hold zeros before and after, as reset_slot leaves them.
+  // A reordering can make the higher index of a pair the lower one, whose
+  // slot must then hold the history: both slots hold it first.
+  mirror_contact_histories(C);
   const IntView old_to_new = inverse_permutation(new_to_old);
   auto p = new_to_old;
   auto q = old_to_new;

@@ -458,6 +458,7 @@ void Simulation::write_checkpoint() {
   // continues in exactly the memory order, hence summation order, it had.
   auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), P_.id);
   d.int_arrays["particles/id"].assign(id.data(), id.data() + id.size());
+  mirror_contact_histories(C_);  // both slots of a pair hold its history in the file
   auto partner = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), C_.partner);
   d.int_arrays["contacts/partner"].assign(partner.data(), partner.data() + partner.size());
   d.shapes["contacts/partner"] = {n, size_t(kMaxContacts)};

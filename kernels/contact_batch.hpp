@@ -10,6 +10,8 @@
 // waits on them, eight at a time (AVX-512) or four (AVX2) it does not
 // (perf/RESULTS.md §0, sixth session). The lanes compute exactly what the
 // one-at-a-time path computes, to the bit (tested).
+#include <initializer_list>
+
 #include "kernels/pair_contact_law.hpp"
 
 namespace coagflow {
@@ -55,6 +57,23 @@ struct ContactBatch {
     lub_c[c] = lt.c;
   }
 
+  // Lanes per vector register that a flush runs in whole (8 doubles in
+  // AVX-512, a multiple of AVX2's 4): the contacts beyond `count` up to the
+  // next multiple are padded with copies of lane 0, so the vector loop never
+  // ends in its scalar and half-width remainders, which took 40 % of a
+  // flush's time on the cubic block (perf/RESULTS.md §0, seventh session).
+  static constexpr int kLanes = 8;
+  static_assert(kCapacity % kLanes == 0, "padding must stay within the batch");
+
+  // count rounded up to whole vectors, with the extra lanes filled.
+  int padded_count() {
+    const int lanes = (count + kLanes - 1) / kLanes * kLanes;
+    for_each_input([&](Real* lane) {
+      for (int c = count; c < lanes; ++c) lane[c] = lane[0];
+    });
+    return lanes;
+  }
+
   // The law of lane c (called in a vector loop: no branch but selects).
   KOKKOS_FORCEINLINE_FUNCTION void solve(int c, const PairLawParams& pp, Real dt) {
     const law::PairSprings old{Vec3(spring[0][c], spring[1][c], spring[2][c]),
@@ -78,6 +97,15 @@ struct ContactBatch {
       spring[3 + q][c] = L.springs.roll[q];
     }
     spring[6][c] = L.springs.twist;
+  }
+
+  // f(array) for each array the law reads (spring is also written).
+  template <class F>
+  void for_each_input(F f) {
+    for (Real* lane : {nx, ny, nz, overlap, Ra, Rb, ma, mb, a0, deltaC, FC, lub_in_force, lub_c}) f(lane);
+    for (int q = 0; q < 3; ++q)
+      for (Real* lane : {va[q], vb[q], oma[q], omb[q], lub_t[q]}) f(lane);
+    for (Real* lane : spring) f(lane);
   }
 
   // Lane c's results, as the one-at-a-time path returns them.

@@ -13,8 +13,9 @@
 //  2. PairGather (called per particle, e.g. from the stepper's fused force
 //     kernel): thread i sums its whole row in row order, reading its own
 //     entries for partners above it and the mirror entry (NeighborList::
-//     mirror) for partners below it, and copies the updated history of those
-//     pairs from the partner's table into its own.
+//     mirror) for partners below it, and takes or frees its own slot when
+//     such a pair's contact forms or breaks (the history itself stays in the
+//     partner's table: core/contacts.hpp).
 // The summation order is the row order, whatever the thread layout, so
 // results are bit-identical on every backend and thread count; Newton's
 // third law holds exactly (b receives the negated force of a); each thread
@@ -316,8 +317,9 @@ struct PairEvaluator {
 #if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
   // The batch's contact laws in one vector loop, then their results stored.
   void flush(ContactBatch& B) const {
+    const int lanes = B.padded_count();
     COAGFLOW_SIMD_LOOP
-    for (int c = 0; c < B.count; ++c) B.solve(c, pp, dt_history);
+    for (int c = 0; c < lanes; ++c) B.solve(c, pp, dt_history);
     for (int c = 0; c < B.count; ++c) store_contact(B.a[c], B.k[c], B.slot[c], B.result(c));
     B.count = 0;
   }
@@ -325,8 +327,9 @@ struct PairEvaluator {
 };
 
 // Pass 2, per particle: the pair force and torque on i, summed over its row.
-// Also mirrors the links and the contact history of the pairs whose lower
-// index is the partner into i's own entries and table.
+// Also mirrors the links of the pairs whose lower index is the partner into
+// i's own entries, and keeps i's slots for those pairs in step with the
+// partner's (taken when the contact forms, freed when it breaks).
 struct PairGather {
   Kokkos::View<int*, MemSpace> offsets, nbr, mirror;
   ContactStore cs;
@@ -359,22 +362,14 @@ struct PairGather {
       const int state = res.state(m);
       // Both tables hold a pair's contact together, so i has a slot for j
       // only if j had one at the start of the step: look it up only then.
-      if (state >= 0) {  // in contact: i's copy of the history follows a's
-        int own = cs.find(i, j);
-        if (own < 0) {
-          own = cs.find(i, -1);
+      if (state >= 0) {  // in contact: a new contact takes a slot in i's table too
+        if (cs.find(i, j) < 0) {
+          const int own = cs.find(i, -1);
           if (own < 0) {
             s.overflow = true;
           } else {
             cs.partner(i, own) = j;
           }
-        }
-        if (own >= 0) {
-          for (int c = 0; c < 3; ++c) {
-            cs.slide(i, own, c) = cs.slide(j, state, c);
-            cs.roll(i, own, c) = cs.roll(j, state, c);
-          }
-          cs.twist(i, own) = cs.twist(j, state);
         }
       } else if (state == kPairBroken) {
         const int own = cs.find(i, j);

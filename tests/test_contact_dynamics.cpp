@@ -239,6 +239,7 @@ struct ContactTables {
   std::vector<double> slide, roll, twist;
 };
 ContactTables tables(const TestSystem& s) {
+  mirror_contact_histories(s.C);  // the higher index's slots take their copy
   auto p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.C.partner);
   auto sl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.C.slide);
   auto ro = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.C.roll);

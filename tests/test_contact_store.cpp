@@ -67,3 +67,51 @@ TEST(ContactStore, FindAndAnyAgreeWithAPlainScan) {
   }
   EXPECT_GT(hits, n) << "the table must hold matches";
 }
+
+// mirror_contact_histories: each pair's history goes from the lower index's
+// slot (where the pair loop keeps it) to the higher index's slot, whatever
+// the slots' positions; the lower slots and the free slots keep their values.
+TEST(ContactStore, MirrorCopiesEachPairsHistoryFromTheLowerIndex) {
+  const int n = 6;
+  ContactStore C(n);
+  auto p = Kokkos::create_mirror_view(C.partner);
+  auto sl = Kokkos::create_mirror_view(C.slide);
+  auto ro = Kokkos::create_mirror_view(C.roll);
+  auto tw = Kokkos::create_mirror_view(C.twist);
+  for (int i = 0; i < n; ++i)
+    for (int s = 0; s < kMaxContacts; ++s) p(i, s) = -1;
+  // Pairs (0,3), (0,5), (2,3), (4,5) in scattered slots; upper slots hold junk.
+  const int pairs[4][4] = {{0, 1, 3, 7}, {0, 4, 5, 0}, {2, 15, 3, 2}, {4, 0, 5, 9}};  // a, slot in a, b, slot in b
+  for (const auto& q : pairs) {
+    p(q[0], q[1]) = q[2];
+    p(q[2], q[3]) = q[0];
+    for (int c = 0; c < 3; ++c) {
+      sl(q[0], q[1], c) = 10 * q[0] + q[2] + 0.1 * c;
+      ro(q[0], q[1], c) = -(10 * q[0] + q[2]) - 0.1 * c;
+      sl(q[2], q[3], c) = ro(q[2], q[3], c) = 1e9;
+    }
+    tw(q[0], q[1]) = 0.5 * q[2];
+    tw(q[2], q[3]) = 1e9;
+  }
+  Kokkos::deep_copy(C.partner, p);
+  Kokkos::deep_copy(C.slide, sl);
+  Kokkos::deep_copy(C.roll, ro);
+  Kokkos::deep_copy(C.twist, tw);
+
+  mirror_contact_histories(C);
+
+  auto sl2 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), C.slide);
+  auto ro2 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), C.roll);
+  auto tw2 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), C.twist);
+  for (const auto& q : pairs) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(sl2(q[2], q[3], c), 10 * q[0] + q[2] + 0.1 * c) << "pair " << q[0] << "-" << q[2];
+      EXPECT_EQ(ro2(q[2], q[3], c), -(10 * q[0] + q[2]) - 0.1 * c);
+      EXPECT_EQ(sl2(q[0], q[1], c), sl(q[0], q[1], c)) << "the lower slot is the source";
+    }
+    EXPECT_EQ(tw2(q[2], q[3]), 0.5 * q[2]);
+    EXPECT_EQ(tw2(q[0], q[1]), 0.5 * q[2]);
+  }
+  for (int s = 0; s < kMaxContacts; ++s)  // particle 1 has no contacts: its slots stay zero
+    EXPECT_EQ(tw2(1, s), 0.0);
+}

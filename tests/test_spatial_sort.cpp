@@ -95,6 +95,7 @@ struct ById {
   std::map<std::pair<int, int>, std::vector<double>> pair;  // slide, roll, twist
 };
 ById state_by_id(const Particles& P, const ContactStore& C) {
+  mirror_contact_histories(C);  // the higher index's slots take their copy
   ById s;
   auto id = host(P.id);
   auto x = host(P.x);
