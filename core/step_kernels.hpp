@@ -76,11 +76,23 @@ struct StepSummary {
     if (o.max_penetration > max_penetration) max_penetration = o.max_penetration;
     upper_force_x += o.upper_force_x;
     wall_contacts += o.wall_contacts;
-    if (o.max_rate > max_rate) { max_rate = o.max_rate; rate_particle = o.rate_particle; }
-    if (o.guard < guard) { guard = o.guard; guard_particle = o.guard_particle; }
+    // Ties go to the lower particle index, as in one thread's ascending
+    // sweep, so the particle named is the same whatever the merge order.
+    if (o.max_rate > max_rate || (o.max_rate == max_rate && lower(o.rate_particle, rate_particle))) {
+      max_rate = o.max_rate;
+      rate_particle = o.rate_particle;
+    }
+    if (o.guard < guard || (o.guard == guard && lower(o.guard_particle, guard_particle))) {
+      guard = o.guard;
+      guard_particle = o.guard_particle;
+    }
     if (o.overflow > overflow) overflow = o.overflow;
     if (o.max_nonaffine2 > max_nonaffine2) max_nonaffine2 = o.max_nonaffine2;
   }
+
+ private:
+  // Particle p comes before q (-1: none).
+  KOKKOS_INLINE_FUNCTION static bool lower(int p, int q) { return p >= 0 && (q < 0 || p < q); }
 };
 
 // The join/init that Kokkos needs for a functor-defined reduction into a
