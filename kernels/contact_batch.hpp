@@ -20,7 +20,7 @@ struct ContactBatch {
   static constexpr int kCapacity = 32;
   int count = 0;
   // Where each contact's results go.
-  int a[kCapacity], k[kCapacity], slot[kCapacity];
+  int a[kCapacity], k[kCapacity], kb[kCapacity], slot[kCapacity];  // a, a's entry, b's entry, a's slot
   // The law's inputs (and, for the springs, its outputs).
   Real nx[kCapacity], ny[kCapacity], nz[kCapacity], overlap[kCapacity], Ra[kCapacity], Rb[kCapacity];
   Real ma[kCapacity], mb[kCapacity];
@@ -31,12 +31,13 @@ struct ContactBatch {
   // The law's outputs.
   Real force[3][kCapacity], torque_a[3][kCapacity], torque_b[3][kCapacity];
 
-  void add(int a_, int k_, int slot_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_, Real ma_, Real mb_,
+  void add(int a_, int k_, int kb_, int slot_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_, Real ma_, Real mb_,
            const Vec3& va_, const Vec3& vb_, const Vec3& oma_, const Vec3& omb_, const law::JkrScales& js,
            const law::PairSprings& old, const law::PairLubricationTerms& lt) {
     const int c = count++;
     a[c] = a_;
     k[c] = k_;
+    kb[c] = kb_;
     slot[c] = slot_;
     nx[c] = n.x; ny[c] = n.y; nz[c] = n.z;
     overlap[c] = overlap_;

@@ -6,15 +6,15 @@
 // orientation: n from a to b), in two kernels without atomics:
 //  1. PairEvaluator: thread a visits the entries of its row with b > a,
 //     updates the contact history in a's table and writes the pair's force
-//     on a and torques on a and b into PairResults, at a's entry. On a CPU
+//     and torque on a into PairResults at a's entry, and those on b at b's
+//     entry for a (NeighborList::mirror), which no other pair writes. On a CPU
 //     a thread takes 8 rows a call and runs the laws of their contacts in
 //     vector batches (kernels/contact_batch.hpp), the same law
 //     (kernels/pair_contact_law.hpp) a GPU thread runs one contact at a time.
 //  2. PairGather (called per particle, e.g. from the stepper's fused force
-//     kernel): thread i sums its whole row in row order, reading its own
-//     entries for partners above it and the mirror entry (NeighborList::
-//     mirror) for partners below it, and takes or frees its own slot when
-//     such a pair's contact forms or breaks (the history itself stays in the
+//     kernel): thread i sums its own row's entries in row order, one stream
+//     of loads, and takes or frees its slot for a partner below it when
+//     their contact forms or breaks (the history itself stays in the
 //     partner's table: core/contacts.hpp).
 // The summation order is the row order, whatever the thread layout, so
 // results are bit-identical on every backend and thread count; Newton's
@@ -48,20 +48,24 @@ struct LubricationLinks {
   }
 };
 
-// What pass 1 leaves for pass 2, per entry of the lower index's row.
+// What pass 1 leaves for pass 2, per neighbour-list entry (both entries of
+// a pair): the force and torque on the row's particle. Pass 1 writes b's
+// share at b's entry, so that the gather reads its own row as one stream
+// instead of chasing the mirror index, and two vectors an entry do where
+// a's force and both torques took three (perf/RESULTS.md §0, seventh
+// session).
 struct PairResults {
-  VecView force_a;   // force on a (b gets the negative)
-  VecView torque_a;  // torque on a
-  VecView torque_b;  // torque on b
+  VecView force;   // force on the row's particle (the partner's entry holds the negative)
+  VecView torque;  // torque on the row's particle
   // kPairNoForce: beyond reach; kPairNoContact: a force without a contact;
   // kPairBroken: as kPairNoContact, and the contact broke this step; >= 0:
-  // a contact, whose history is in slot `state` of a's table.
+  // a contact, whose history is in slot `state` of the lower index's table
+  // (the same value in both entries).
   IntView state;
   void ensure(int entries) {
     if (static_cast<int>(state.extent(0)) < entries) {
-      force_a = VecView("coagflow::pair_force_a", entries);
-      torque_a = VecView("coagflow::pair_torque_a", entries);
-      torque_b = VecView("coagflow::pair_torque_b", entries);
+      force = VecView("coagflow::pair_force", entries);
+      torque = VecView("coagflow::pair_torque", entries);
       state = IntView("coagflow::pair_state", entries);
     }
   }
@@ -83,7 +87,7 @@ struct PairEvaluator {
   PosView x;
   VecView v, om;
   RealView R, mass;
-  Kokkos::View<int*, MemSpace> offsets, nbr, evaluators;
+  Kokkos::View<int*, MemSpace> offsets, nbr, mirror, evaluators;
   Box box;
   PairLawParams pp;
   law::LubricationParams lub;
@@ -212,10 +216,11 @@ struct PairEvaluator {
     const Real h = u - Ra - Rb;
     int slot = a_has_contacts ? cs.find(a, b) : -1;
     const bool had_contact = slot >= 0;
+    const int kb = mirror(k);  // b's entry for a
     // Without lubrication the links stay zero from their allocation: no store.
-    if (lub_on) links.coefficient(k) = 0;
+    if (lub_on) links.coefficient(k) = links.coefficient(kb) = 0;
     if (slot < 0 && h > reach_gap) {
-      out.state(k) = kPairNoForce;
+      out.state(k) = out.state(kb) = kPairNoForce;
       return;
     }
     const Vec3 n = (Real(1) / u) * d;
@@ -247,13 +252,14 @@ struct PairEvaluator {
       cs.reset_slot(a, slot, -1);
       slot = -1;
     }
-    out.state(k) = contact ? slot : (had_contact ? kPairBroken : kPairNoContact);
+    out.state(k) = out.state(kb) = contact ? slot : (had_contact ? kPairBroken : kPairNoContact);
 
     law::PairLubricationTerms lt;
     if (lub_on && h < lub.eps_out * Rmin) {
       const Real c = law::lub_normal_pair_coefficient(h, Ra, Rb, lub);
-      links.coefficient(k) = c;
+      links.coefficient(k) = links.coefficient(kb) = c;
       store3(links.normal, k, n);
+      store3(links.normal, kb, n);
       lt.normal_in_force = !implicit_lubrication;
       lt.c = c;
       if (lub_t) {  // PHYSICS.md §5: on w with arms R_a, R_b, torques R_a n x F on a, R_b n x F on b
@@ -268,7 +274,7 @@ struct PairEvaluator {
 #if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
       if (batch) {  // the root and the law run in the batch's vector loop (flush)
         if (batch->count == ContactBatch::kCapacity) flush(*batch);
-        batch->add(a, k, slot, n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, js, old, lt);
+        batch->add(a, k, kb, slot, n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, js, old, lt);
         return;
       }
 #endif
@@ -278,7 +284,7 @@ struct PairEvaluator {
                                                       lt, pp, js, dt_history)
                        : law::pair_contact_load<false>(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old,
                                                        lt, pp, js, dt_history);
-      store_contact(a, k, slot, L);
+      store_contact(a, k, kb, slot, L);
       return;
     }
 
@@ -296,17 +302,22 @@ struct PairEvaluator {
     // Without tangential lubrication the torques are zero: they are not
     // stored (PairGather knows), which halves the memory traffic of the
     // DLVO-only pairs that dominate dilute scenes.
-    store3(out.force_a, k, (-Fn) * n + lt.tangential);
+    const Vec3 F = (-Fn) * n + lt.tangential;
+    store3(out.force, k, F);
+    store3(out.force, kb, -F);
     if (lub_t) {
-      store3(out.torque_a, k, Ra * cross(n, lt.tangential));
-      store3(out.torque_b, k, Rb * cross(n, lt.tangential));
+      store3(out.torque, k, Ra * cross(n, lt.tangential));
+      store3(out.torque, kb, Rb * cross(n, lt.tangential));
     }
   }
 
-  KOKKOS_FORCEINLINE_FUNCTION void store_contact(int a, int k, int slot, const law::PairContactLoad& L) const {
-    store3(out.force_a, k, L.force_a);
-    store3(out.torque_a, k, L.torque_a);
-    store3(out.torque_b, k, L.torque_b);
+  // A contact's results at a's entry k and b's entry kb, its springs in a's slot.
+  KOKKOS_FORCEINLINE_FUNCTION void store_contact(int a, int k, int kb, int slot,
+                                                 const law::PairContactLoad& L) const {
+    store3(out.force, k, L.force_a);
+    store3(out.torque, k, L.torque_a);
+    store3(out.force, kb, -L.force_a);
+    store3(out.torque, kb, L.torque_b);
     for (int c = 0; c < 3; ++c) {
       cs.slide(a, slot, c) = L.springs.slide[c];
       cs.roll(a, slot, c) = L.springs.roll[c];
@@ -320,18 +331,17 @@ struct PairEvaluator {
     const int lanes = B.padded_count();
     COAGFLOW_SIMD_LOOP
     for (int c = 0; c < lanes; ++c) B.solve(c, pp, dt_history);
-    for (int c = 0; c < B.count; ++c) store_contact(B.a[c], B.k[c], B.slot[c], B.result(c));
+    for (int c = 0; c < B.count; ++c) store_contact(B.a[c], B.k[c], B.kb[c], B.slot[c], B.result(c));
     B.count = 0;
   }
 #endif
 };
 
-// Pass 2, per particle: the pair force and torque on i, summed over its row.
-// Also mirrors the links of the pairs whose lower index is the partner into
-// i's own entries, and keeps i's slots for those pairs in step with the
-// partner's (taken when the contact forms, freed when it breaks).
+// Pass 2, per particle: the pair force and torque on i, summed over its row,
+// and i's slots for the partners below it kept in step with theirs (taken
+// when the contact forms, freed when it breaks).
 struct PairGather {
-  Kokkos::View<int*, MemSpace> offsets, nbr, mirror;
+  Kokkos::View<int*, MemSpace> offsets, nbr;
   ContactStore cs;
   LubricationLinks links;
   PairResults res;
@@ -348,48 +358,38 @@ struct PairGather {
   KOKKOS_FORCEINLINE_FUNCTION Sum operator()(int i) const {
     Sum s;
     for (int k = offsets(i); k < offsets(i + 1); ++k) {
-      const int j = nbr(k);
-      if (j > i) {  // i is the pair's a: its own entry
-        const int state = res.state(k);
-        if (state == kPairNoForce) continue;
-        s.any = true;
-        s.force += load3(res.force_a, k);
-        if (state >= 0 || torques_without_contact) s.torque += load3(res.torque_a, k);
-        if (links_on) s.link_coefficients += links.coefficient(k);
-        continue;
+      const int state = res.state(k);
+      if (state >= 0 || state == kPairBroken) {
+        const int j = nbr(k);
+        // Both tables hold a pair's contact together, so i has a slot for a
+        // partner j below it only if j had one at the start of the step.
+        if (j < i) keep_slot(i, j, state, s);
       }
-      const int m = mirror(k);  // i is b: the partner's entry
-      const int state = res.state(m);
-      // Both tables hold a pair's contact together, so i has a slot for j
-      // only if j had one at the start of the step: look it up only then.
-      if (state >= 0) {  // in contact: a new contact takes a slot in i's table too
-        if (cs.find(i, j) < 0) {
-          const int own = cs.find(i, -1);
-          if (own < 0) {
-            s.overflow = true;
-          } else {
-            cs.partner(i, own) = j;
-          }
-        }
-      } else if (state == kPairBroken) {
-        const int own = cs.find(i, j);
-        if (own >= 0) cs.reset_slot(i, own, -1);
-      }
-      if (state == kPairNoForce) {
-        if (links_on) links.coefficient(k) = 0;
-        continue;
-      }
+      if (state == kPairNoForce) continue;
       s.any = true;
-      s.force -= load3(res.force_a, m);
-      if (state >= 0 || torques_without_contact) s.torque += load3(res.torque_b, m);
-      if (links_on) {
-        const Real c = links.coefficient(m);
-        links.coefficient(k) = c;
-        if (c != Real(0)) store3(links.normal, k, load3(links.normal, m));
-        s.link_coefficients += c;
-      }
+      s.force += load3(res.force, k);
+      if (state >= 0 || torques_without_contact) s.torque += load3(res.torque, k);
+      if (links_on) s.link_coefficients += links.coefficient(k);
     }
     return s;
+  }
+
+  // A contact with j < i: a new one takes a slot in i's table too, a broken
+  // one frees it.
+  KOKKOS_FORCEINLINE_FUNCTION void keep_slot(int i, int j, int state, Sum& s) const {
+    if (state >= 0) {
+      if (cs.find(i, j) < 0) {
+        const int own = cs.find(i, -1);
+        if (own < 0) {
+          s.overflow = true;
+        } else {
+          cs.partner(i, own) = j;
+        }
+      }
+    } else {
+      const int own = cs.find(i, j);
+      if (own >= 0) cs.reset_slot(i, own, -1);
+    }
   }
 };
 
@@ -400,7 +400,7 @@ inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList&
                                          const LubricationLinks& links, const PairResults& res) {
   PairEvaluator e;
   e.x = P.x; e.v = P.v; e.om = P.omega; e.R = P.radius; e.mass = P.mass;
-  e.offsets = nl.offsets; e.nbr = nl.neighbors; e.evaluators = nl.evaluators; e.box = nl.box;
+  e.offsets = nl.offsets; e.nbr = nl.neighbors; e.mirror = nl.mirror; e.evaluators = nl.evaluators; e.box = nl.box;
   e.evaluator_count = nl.evaluator_count();
   e.pp = ip.pair; e.lub = ip.lub; e.lub_on = ip.lubrication; e.lub_t = ip.lubrication_tangential;
   e.implicit_lubrication = implicit_lubrication;
@@ -410,7 +410,7 @@ inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList&
 }
 inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C, const InteractionParams& ip,
                                    const LubricationLinks& links, const PairResults& res) {
-  return PairGather{nl.offsets, nl.neighbors, nl.mirror, C, links, res, ip.lubrication && ip.lubrication_tangential,
+  return PairGather{nl.offsets, nl.neighbors, C, links, res, ip.lubrication && ip.lubrication_tangential,
                     ip.lubrication};
 }
 
