@@ -7,7 +7,7 @@
 // lives in the lower index's slot, which the pair loop reads and updates;
 // the higher index's slot holds a copy that mirror_contact_histories()
 // refreshes for those who read whole tables (sorting, checkpoints, tests).
-// Keeping the copy current every step cost 12 % of a contact-rich step
+// Keeping the copy current every step cost 13–16 % of a contact-rich step
 // (perf/RESULTS.md §0, seventh session). A thread writes only the slots of
 // its own particle, so no atomics are needed.
 #include <stdexcept>
