@@ -105,17 +105,16 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   fa.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 2 - build_step_) * opt_.dt);
   fa.dt = opt_.dt; fa.L = ip_.box; fa.vmax = opt_.speed_limit; fa.vmax2 = opt_.speed_limit * opt_.speed_limit;
   // Threads take chunks of 256 particles as they go, not fixed halves: when
-  // another process loads one core, fixed halves keep the other waiting
-  // (a dilute step on 2 threads ran 1.6x faster in chunks with one core
-  // loaded, and the same unloaded: perf/RESULTS.md §0, seventh session). Each particle's results do not depend on the order;
-  // the summary's maxima and counts do not either (ties go to the lower
-  // index), and its one floating-point sum, the upper wall's force (a
-  // diagnostic, never fed back), is reproducible to round-off, not to the bit,
-  // on more than one thread.
+  // another process loads one core, fixed halves keep the other waiting (a
+  // dilute step on 2 threads ran 1.6x faster in chunks with one core loaded,
+  // and the same unloaded: perf/RESULTS.md §0, seventh session). Each
+  // particle's results do not depend on the order; the summary's maxima and
+  // counts do not either (ties go to the lower index), and its one
+  // floating-point sum, the upper wall's force (a diagnostic, never fed
+  // back), is reproducible to round-off, not to the bit, on more than one
+  // thread.
   StepSummary sum;
-  Kokkos::parallel_reduce("coagflow::force_assembly",
-                          Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(0, P_.n).set_chunk_size(256),
-                          fa, sum);
+  Kokkos::parallel_reduce("coagflow::force_assembly", DynamicRange(0, P_.n).set_chunk_size(256), fa, sum);
   st.max_overlap_ratio = math::max(ps.max_overlap_ratio, sum.max_penetration);
   st.upper_wall_force_x = sum.upper_force_x;
   st.wall_contacts = sum.wall_contacts;

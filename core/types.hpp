@@ -12,6 +12,10 @@ using ExecSpace = Kokkos::DefaultExecutionSpace;
 #endif
 using MemSpace = ExecSpace::memory_space;
 using HostExec = Kokkos::DefaultHostExecutionSpace;
+// A range whose host threads take chunks as they go (set_chunk_size), for
+// kernels whose iterations differ in cost or whose threads may run at
+// different speeds; on a GPU the same as a plain range.
+using DynamicRange = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
 
 // Real: forces, velocities, the fluid and every other field. PosReal:
 // positions and the box length. The mixed build keeps positions in double and

@@ -418,12 +418,11 @@ inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C
 // (contacts cost several times a pair out of reach), so threads take chunks
 // of 16 calls as they go: 14 % faster on 2 threads on the cubic block than
 // halves (perf/RESULTS.md §0, seventh session). The reductions are maxima,
-// the same in any order, and each call writes only its rows' entries.
+// the same in any order, and each call writes only its own pairs' entries.
 inline PairForceStats evaluate_pairs(const PairEvaluator& e) {
   Real max_ov = 0;
   int overflow = 0;
-  Kokkos::parallel_reduce("coagflow::pair_forces",
-                          Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(0, e.call_count()).set_chunk_size(16), e,
+  Kokkos::parallel_reduce("coagflow::pair_forces", DynamicRange(0, e.call_count()).set_chunk_size(16), e,
                           Kokkos::Max<Real>(max_ov), Kokkos::Max<int>(overflow));
   PairForceStats stats;
   stats.max_overlap_ratio = math::max(max_ov, Real(0));
