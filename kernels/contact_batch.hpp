@@ -60,9 +60,9 @@ struct ContactBatch {
 
   // Lanes per vector register that a flush runs in whole (8 doubles in
   // AVX-512, a multiple of AVX2's 4): the contacts beyond `count` up to the
-  // next multiple are padded with copies of lane 0, so the vector loop never
-  // ends in its scalar and half-width remainders, which took 40 % of a
-  // flush's time on the cubic block (perf/RESULTS.md §0, seventh session).
+  // next multiple are padded with copies of lane 0 (and discarded), so the
+  // vector loop never ends in its scalar and half-width remainders: about 2 %
+  // of a cubic-block step (perf/RESULTS.md §0, seventh session).
   static constexpr int kLanes = 8;
   static_assert(kCapacity % kLanes == 0, "padding must stay within the batch");
 
