@@ -44,7 +44,11 @@ class NeighborList {
     Real affine_shift = 0;  // G t: x-drift per unit height since the build
     // |d_i|^2 of the particle now at (x, y, z).
     KOKKOS_INLINE_FUNCTION Real nonaffine2(int i, PosReal x, PosReal y, PosReal z) const {
-      const PosReal* x0 = row3(x_at_build, i);
+      return nonaffine2_from(row3(x_at_build, i), box, affine_shift, x, y, z);
+    }
+    // The same from the particle's position at the build, x0 (3 values).
+    KOKKOS_FORCEINLINE_FUNCTION static Real nonaffine2_from(const PosReal* x0, const Box& box, Real affine_shift,
+                                                            PosReal x, PosReal y, PosReal z) {
       const PosReal y0 = x0[1];
       const Real dx = Real(box.wrap_delta(x - x0[0] - affine_shift * y0)), dy = Real(y - y0),
                  dz = Real(box.wrap_delta(z - x0[2]));

@@ -15,6 +15,8 @@
 // NeighborList::DisplacementCheck).
 // Each reduces into one StepSummary (a functor-defined reduction, so a
 // single pass produces all the scalars the step needs).
+#include <type_traits>
+
 #include "core/math.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -32,11 +34,12 @@ inline constexpr int kGuardNotFinite = 1, kGuardThroughWall = 2, kGuardTooFast =
 KOKKOS_INLINE_FUNCTION int guard_code(const Vec3& x, const Vec3& v, const Vec3& om, Real L, Real vmax) {
   // One test for all nine: a NaN or an Inf in any term makes the sum NaN or
   // Inf (Inf - Inf is NaN), and finite SI values here are far from overflow.
+  // Selects, not early returns, so that a loop of guards runs in vector
+  // lanes (ForceAssembly::quiet_block); the first failing test's code wins.
   const Real sum = x.x + x.y + x.z + v.x + v.y + v.z + om.x + om.y + om.z;
-  if (!math::isfinite(sum)) return kGuardNotFinite;
-  if (x.y < 0 || x.y > L) return kGuardThroughWall;
-  if (norm2(v) > vmax * vmax) return kGuardTooFast;
-  return kGuardOk;
+  int code = norm2(v) > vmax * vmax ? kGuardTooFast : kGuardOk;
+  code = x.y < 0 || x.y > L ? kGuardThroughWall : code;
+  return sum - sum == Real(0) ? code : kGuardNotFinite;  // false for Inf and NaN
 }
 
 // guard_code with a short common path: a sane particle passes three tests
@@ -50,13 +53,21 @@ KOKKOS_FORCEINLINE_FUNCTION int quick_guard_code(const PosReal* x, const Vec3& v
   return guard_code(Vec3(x[0], x[1], x[2]), v, om, L, vmax);
 }
 
-// The drift of particle i: x += dt v, in PosReal (in the mixed build a step,
+// A position's drift: x += dt v, in PosReal (in the mixed build a step,
 // v dt ~ 1e-14 m, is far below a float position's resolution), wrapped into
-// the periodic box. Returns the squared non-affine displacement since the
-// last list build (the rebuild test).
+// the periodic box.
+KOKKOS_FORCEINLINE_FUNCTION void drift_position(PosReal& px, PosReal& py, PosReal& pz, const Vec3& v, Real dt,
+                                                const Box& box) {
+  px = box.wrap_position(px + dt * v.x);
+  py = py + dt * v.y;
+  pz = box.wrap_position(pz + dt * v.z);
+}
+// The drift of particle i, in place. Returns the squared non-affine
+// displacement since the last list build (the rebuild test).
 KOKKOS_FORCEINLINE_FUNCTION Real drift_particle(int i, PosReal* xi, const Vec3& v, Real dt, const Box& box,
                                                 const NeighborList::DisplacementCheck& moved) {
-  const PosReal px = box.wrap_position(xi[0] + dt * v.x), py = xi[1] + dt * v.y, pz = box.wrap_position(xi[2] + dt * v.z);
+  PosReal px = xi[0], py = xi[1], pz = xi[2];
+  drift_position(px, py, pz, v, dt, box);
   xi[0] = px; xi[1] = py; xi[2] = pz;
   return moved.nonaffine2(i, px, py, pz);
 }
@@ -71,6 +82,7 @@ struct StepSummary {
   int guard_particle = -1;
   int overflow = 0;          // some particle ran out of contact slots
   Real max_nonaffine2 = 0;   // largest squared non-affine displacement since the list build
+  int vector_blocks = 0;     // ForceAssembly blocks run by quiet_block
 
   KOKKOS_INLINE_FUNCTION void merge(const StepSummary& o) {
     if (o.max_penetration > max_penetration) max_penetration = o.max_penetration;
@@ -88,6 +100,7 @@ struct StepSummary {
     }
     if (o.overflow > overflow) overflow = o.overflow;
     if (o.max_nonaffine2 > max_nonaffine2) max_nonaffine2 = o.max_nonaffine2;
+    vector_blocks += o.vector_blocks;
   }
 
  private:
@@ -108,8 +121,59 @@ struct StepSummary {
     const_cast<StepSummary&>(dst) = d;                                                                \
   }
 
+// The scalars of quiet_lanes.
+struct QuietLaneParams {
+  Box box;
+  Real affine_shift, viscosity, shear_rate, dt, L, vmax;
+};
+
+// ForceAssembly's particles without pair, wall or external loads, in a fused
+// explicit step, lane by lane in one vector loop (the arrays start at the
+// block's first particle): the drag and fluid torque of the prescribed shear
+// (Drag) and their damping rate bound (to rate), the closing half kick, its
+// guard code, the next opening half kick and the drift, with the squared
+// non-affine displacement to d2. The same operations on the same values as
+// ForceAssembly::particle, so the same bits (adding the zero loads and
+// rates a quiet particle lacks changes none).
+// A function of its own so that the arrays are restrict-qualified
+// parameters: GCC vectorizes the loop only when it knows the stores do not
+// touch the other arrays (not for restrict locals, nor through the functor's
+// Views), and without omp simd, which would keep each lane's Vec3
+// temporaries in memory.
+template <bool Drag, int Lanes>
+KOKKOS_INLINE_FUNCTION void quiet_lanes(PosReal* __restrict__ x, Real* __restrict__ v, Real* __restrict__ om,
+                                        const PosReal* __restrict__ x_at_build, const Real* __restrict__ R,
+                                        const Real* __restrict__ inv_mass, const Real* __restrict__ inv_inertia,
+                                        const QuietLaneParams& p, int* __restrict__ guard, Real* __restrict__ d2,
+                                        Real* __restrict__ rate) {
+  for (int c = 0; c < Lanes; ++c) {
+    const int r = 3 * c;
+    const PosReal px = x[r], py = x[r + 1], pz = x[r + 2];
+    Vec3 vi(v[r], v[r + 1], v[r + 2]), wi(om[r], om[r + 1], om[r + 2]);
+    Vec3 f, t;
+    if constexpr (Drag) {
+      f += law::stokes_drag(p.viscosity, R[c], FlowAtParticles::shear_velocity(p.shear_rate, py), vi);
+      t += law::fluid_torque(p.viscosity, R[c], FlowAtParticles::shear_vorticity(p.shear_rate), wi);
+    }
+    rate[c] = Drag ? law::stokes_drag_coefficient(p.viscosity, R[c]) * inv_mass[c] : Real(0);
+    const Real hm = Real(0.5) * p.dt * inv_mass[c], hI = Real(0.5) * p.dt * inv_inertia[c];
+    vi += hm * f;
+    wi += hI * t;
+    guard[c] = guard_code(Vec3(px, py, pz), vi, wi, p.L, p.vmax);
+    vi += hm * f;
+    wi += hI * t;
+    PosReal nx = px, ny = py, nz = pz;
+    drift_position(nx, ny, nz, vi, p.dt, p.box);
+    d2[c] = NeighborList::DisplacementCheck::nonaffine2_from(x_at_build + r, p.box, p.affine_shift, nx, ny, nz);
+    x[r] = nx; x[r + 1] = ny; x[r + 2] = nz;
+    v[r] = vi.x; v[r + 1] = vi.y; v[r + 2] = vi.z;
+    om[r] = wi.x; om[r + 1] = wi.y; om[r + 2] = wi.z;
+  }
+}
+
 struct ForceAssembly {
   COAGFLOW_STEP_SUMMARY_REDUCTION
+  int n = 0;  // particles
   PosView x;
   VecView v, om, F, T, ext;
   RealView R, inv_mass, inv_inertia;  // 1/m, 1/I: no divisions per step
@@ -129,11 +193,58 @@ struct ForceAssembly {
   Box box;
   NeighborList::DisplacementCheck moved;  // for the next step's list test
   Real dt = 0, L = 0, vmax = 0, vmax2 = 0;  // vmax2 = vmax^2
+  bool vector_lanes = true;  // StepperOptions::vector_lanes
 
-  // The common case (no external force, no pair or wall load) adds nothing:
-  // each term is added only where it exists and zero-valued sums are never
-  // formed (perf/RESULTS.md §0, fifth session).
-  KOKKOS_FORCEINLINE_FUNCTION void operator()(int i, StepSummary& s) const {
+  // Particles a call: a block of eight on a CPU, one on a GPU. A block of
+  // quiet particles (no pair, wall or external load: most of a dilute
+  // scene) in a fused run of explicit steps takes quiet_block, which runs
+  // them in vector lanes; any other block runs particle() one at a time.
+  // Chosen by the memory space, so that the host, which counts the calls,
+  // and the device agree.
+  static constexpr int kBlock = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 8 : 1;
+  int call_count() const { return (n + kBlock - 1) / kBlock; }
+
+  KOKKOS_FORCEINLINE_FUNCTION void operator()(int call, StepSummary& s) const {
+    const int i0 = call * kBlock, i1 = math::min(i0 + kBlock, n);
+    if (kBlock > 1 && i1 - i0 == kBlock && quiet_blocks() && block_is_quiet(i0)) {
+      if (explicit_drag) {
+        quiet_block<true>(i0, s);
+      } else {
+        quiet_block<false>(i0, s);
+      }
+      return;
+    }
+    for (int i = i0; i < i1; ++i) particle(i, s);
+  }
+
+  // quiet_block applies: a fused explicit step whose loads are drag only.
+  KOKKOS_INLINE_FUNCTION bool quiet_blocks() const {
+    return vector_lanes && drift_next && !has_ext && (flow.prescribed || !explicit_drag);
+  }
+  KOKKOS_INLINE_FUNCTION bool block_is_quiet(int i0) const {
+    return pairs.quiet(i0, i0 + kBlock) && wall.all_clear(i0, kBlock);
+  }
+
+  // particle() for a block of quiet particles: quiet_lanes, in one vector loop.
+  template <bool Drag>
+  KOKKOS_INLINE_FUNCTION void quiet_block(int i0, StepSummary& s) const {
+    int guard[kBlock];
+    Real d2[kBlock], rate[kBlock];
+    const QuietLaneParams p{box, moved.affine_shift, viscosity, flow.shear_rate, dt, L, vmax};
+    quiet_lanes<Drag, kBlock>(row3(x, i0), row3(v, i0), row3(om, i0), row3(moved.x_at_build, i0), R.data() + i0,
+                              inv_mass.data() + i0, inv_inertia.data() + i0, p, guard, d2, rate);
+    for (int c = 0; c < kBlock; ++c) {  // in ascending order, as particle() would
+      if (d2[c] > s.max_nonaffine2) s.max_nonaffine2 = d2[c];
+      if (guard[c] < s.guard) { s.guard = guard[c]; s.guard_particle = i0 + c; }
+      if (rate_bound && rate[c] > s.max_rate) { s.max_rate = rate[c]; s.rate_particle = i0 + c; }
+    }
+    s.vector_blocks += 1;
+  }
+
+  // One particle. The common case (no external force, no pair or wall load)
+  // adds nothing: each term is added only where it exists and zero-valued
+  // sums are never formed (perf/RESULTS.md §0, fifth session).
+  KOKKOS_FORCEINLINE_FUNCTION void particle(int i, StepSummary& s) const {
     PosReal* const xi = row3(x, i);
     Vec3 f, t;
     Vec3 vi = load3(v, i), wi = load3(om, i);

@@ -104,7 +104,8 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   // The next step's drift ends at step_ + 2 (compute_forces runs before ++step_).
   fa.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 2 - build_step_) * opt_.dt);
   fa.dt = opt_.dt; fa.L = ip_.box; fa.vmax = opt_.speed_limit; fa.vmax2 = opt_.speed_limit * opt_.speed_limit;
-  // Threads take chunks of 256 particles as they go, not fixed halves: when
+  // Threads take chunks of 256 particles (blocks of ForceAssembly::kBlock) as
+  // they go, not fixed halves: when
   // another process loads one core, fixed halves keep the other waiting (a
   // dilute step on 2 threads ran 1.6x faster in chunks with one core loaded,
   // and the same unloaded: perf/RESULTS.md §0, seventh session). Each
@@ -114,10 +115,14 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   // back), is reproducible to round-off, not to the bit, on more than one
   // thread.
   StepSummary sum;
-  Kokkos::parallel_reduce("coagflow::force_assembly", DynamicRange(0, P_.n).set_chunk_size(256), fa, sum);
+  fa.n = P_.n;
+  fa.vector_lanes = opt_.vector_lanes;
+  Kokkos::parallel_reduce("coagflow::force_assembly",
+                          DynamicRange(0, fa.call_count()).set_chunk_size(256 / ForceAssembly::kBlock), fa, sum);
   st.max_overlap_ratio = math::max(ps.max_overlap_ratio, sum.max_penetration);
   st.upper_wall_force_x = sum.upper_force_x;
   st.wall_contacts = sum.wall_contacts;
+  st.vector_blocks = sum.vector_blocks;
   if (ps.overflow || sum.overflow)
     throw InstabilityError("a particle has more than " + std::to_string(kMaxContacts) +
                            " contacts: overlaps are far too large; reduce time.dt");

@@ -44,6 +44,10 @@ struct StepperOptions {
   // into a bounded but wrong oscillation above the gap where dt*rate = 2,
   // which no NaN/speed/overlap check sees. Off only to study that failure.
   bool explicit_rate_guard = true;
+  // Host: blocks of particles without pair, wall or external loads advance
+  // in vector lanes in fused explicit steps (ForceAssembly::quiet_block),
+  // with the same bits as one at a time. Off only in tests, to compare.
+  bool vector_lanes = true;
 };
 
 struct StepStats {
@@ -52,6 +56,7 @@ struct StepStats {
   int wall_contacts = 0;
   int cg_iterations = 0;         // implicit only; 0 when no pair links (block-diagonal solve)
   Real cg_relative_residual = 0; // implicit only
+  int vector_blocks = 0;         // blocks of particles advanced in vector lanes (StepperOptions::vector_lanes)
 };
 
 // Thrown by the guard: what happened, at which step, which particle, what to change.

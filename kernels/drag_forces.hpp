@@ -13,9 +13,12 @@ struct FlowAtParticles {
   Real shear_rate = 0;
   VecView u, vorticity;    // two-way: interpolated at the particle centres
   KOKKOS_INLINE_FUNCTION Vec3 velocity(int i, Real y) const {
-    return prescribed ? Vec3(shear_rate * y, 0, 0) : load3(u, i);
+    return prescribed ? shear_velocity(shear_rate, y) : load3(u, i);
   }
-  KOKKOS_INLINE_FUNCTION Vec3 vort(int i) const { return prescribed ? Vec3(0, 0, -shear_rate) : load3(vorticity, i); }
+  KOKKOS_INLINE_FUNCTION Vec3 vort(int i) const { return prescribed ? shear_vorticity(shear_rate) : load3(vorticity, i); }
+  // The prescribed simple shear of rate G at height y.
+  KOKKOS_FORCEINLINE_FUNCTION static Vec3 shear_velocity(Real G, Real y) { return Vec3(G * y, 0, 0); }
+  KOKKOS_FORCEINLINE_FUNCTION static Vec3 shear_vorticity(Real G) { return Vec3(0, 0, -G); }
 };
 
 // Drag on each particle at its current velocity (for the fluid's reaction).

@@ -21,6 +21,8 @@
 // third law holds exactly (b receives the negated force of a); each thread
 // writes only its own particle's slots. Evaluating each pair once halves the
 // contact-law work against evaluating it from both sides (perf/RESULTS.md).
+#include <type_traits>
+
 #include "core/contacts.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -115,11 +117,12 @@ struct PairEvaluator {
   static constexpr int kBlock = 16;
 #endif
 
-#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
-  static constexpr int kRowsPerCall = 1;
-#else
-  static constexpr int kRowsPerCall = 8;  // rows whose contacts share batches
-#endif
+  // Rows whose contacts share batches: eight a call on a CPU, one on a GPU
+  // (a thread each). Chosen by the build's memory space, not by
+  // __CUDA_ARCH__: call_count() runs on the host and operator() on the
+  // device, and the two must agree on it (with __CUDA_ARCH__ the host pass
+  // counted calls of eight rows and the device pass ran one row a call).
+  static constexpr int kRowsPerCall = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 8 : 1;
   bool batch_contacts = true;  // host: the full model's contacts in vector batches (tests turn it off)
 
   // Calls for the whole evaluator list: operator()(call) takes its rows
@@ -372,6 +375,16 @@ struct PairGather {
       if (links_on) s.link_coefficients += links.coefficient(k);
     }
     return s;
+  }
+
+  // No entry of the rows of i0 .. i1 - 1 carries a force or a contact
+  // (operator() would sum nothing and keep no slot for any of them). Their
+  // rows are one run of entries: one pass with no branch, which vectorizes.
+  KOKKOS_FORCEINLINE_FUNCTION bool quiet(int i0, int i1) const {
+    const int* const state = res.state.data();
+    int quiet_all = 1;
+    for (int k = offsets(i0), k1 = offsets(i1); k < k1; ++k) quiet_all &= state[k] == kPairNoForce;
+    return quiet_all != 0;
   }
 
   // A contact with j < i: a new one takes a slot in i's table too, a broken

@@ -79,6 +79,22 @@ struct WallEvaluator {
     return H_up > reach_gap && H_lo > reach_gap && cs.wall_contact(i) == 0;
   }
 
+  // clear() for particles i0 .. i0 + count - 1 together, without its
+  // implicit-lubrication side effect (explicit steps only): one pass with no
+  // branch per particle, which vectorizes.
+  KOKKOS_INLINE_FUNCTION bool all_clear(int i0, int count) const {
+    const PosReal* const xb = row3(x, i0);
+    const Real* const Rb = R.data() + i0;
+    const int* const contact = cs.wall_contact.data() + i0;
+    int clear_all = 1;
+    for (int c = 0; c < count; ++c) {
+      const PosReal y = xb[3 * c + 1];
+      const Real H_up = Real(L - y - Rb[c]), H_lo = Real(y - Rb[c]);
+      clear_all &= (H_up > reach_gap) & (H_lo > reach_gap) & (contact[c] == 0);
+    }
+    return clear_all != 0;
+  }
+
   KOKKOS_INLINE_FUNCTION void near_walls(int i, Real Ri, Real H_up, Real H_lo, Sum& s) const {
     s.penetration_ratio = math::max(-H_up, -H_lo) / Ri;
     const Vec3 vi = load3(v, i), wi = load3(om, i);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/placement.hpp"
@@ -102,6 +103,75 @@ TEST(FusedSteps, AdvanceMatchesSingleStepsToTheBit) {
   EXPECT_TRUE(same_bits(upper_fused, upper_single)) << "the per-step statistics arrive in order";
 }
 
+// A dilute suspension without DLVO forces (only contacts act between
+// spheres): sites 3.2 R apart, every sixteenth sphere moved into contact with
+// the next (adhesive dimers, which may break), random velocities of ~5 m/s
+// and an adhesive lower wall. Most blocks of eight spheres carry no pair or
+// wall load and take the vector lanes; those with a dimer or near the wall
+// take the one-at-a-time path. 8 * 12 + 5 spheres: the last block is partial.
+std::unique_ptr<TestSystem> dilute_dimers(bool vector_lanes, bool lubrication) {
+  Scene sc;
+  sc.particles.radius = 50e-9;
+  sc.particles.surface_energy = 1e-3;
+  sc.particles.hamaker = 0;
+  sc.particles.surface_potential = 0;
+  sc.flow.shear_rate = 2e6;
+  sc.walls.lower = "adhesive";
+  sc.walls.surface_energy = 1e-3;
+  sc.lubrication.enabled = lubrication;
+  const int n = 8 * 12 + 5;
+  const double R = sc.particles.radius, a = 3.2 * R, L = 7 * a;
+  std::vector<double> x;
+  for (int i = 0; i < n; ++i) {  // layers of 7 x 7 sites, two walls' reach apart from the walls
+    const double site[3] = {(0.5 + i % 7) * a, (1.5 + i / 49) * a, (0.5 + (i / 7) % 7) * a};
+    for (double c : site) x.push_back(c);
+  }
+  for (int i = 0; i + 1 < n; i += 16)
+    if ((i + 1) % 7 != 0) x[3 * i] = x[3 * (i + 1)] - (2 - 1e-3) * R;  // touching its neighbour along x
+  std::mt19937 rng(9);
+  std::normal_distribution<double> jiggle(0.0, 5.0);
+  std::vector<double> v(x.size(), 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) v[3 * i + d] = jiggle(rng) + (d == 0 ? sc.flow.shear_rate * x[3 * i + 1] : 0.0);
+  StepperOptions o;
+  o.integrator = Integrator::Explicit;
+  o.dt = 1e-11;
+  o.speed_limit = 100 * sc.flow.shear_rate * L;
+  o.vector_lanes = vector_lanes;
+  return make_system(sc, x, v, {}, {}, L, o);
+}
+
+TEST(FusedSteps, VectorLanesMatchOneParticleAtATime) {
+  // With lubrication on, the lanes also bound the damping rate (the guard).
+  for (bool lubrication : {false, true}) {
+    SCOPED_TRACE(lubrication ? "lubrication" : "no lubrication");
+    auto lanes = dilute_dimers(true, lubrication);
+    auto one_by_one = dilute_dimers(false, lubrication);
+    long long vector_blocks = 0, without = 0;
+    int contacts = 0;  // the most seen at once
+    for (int batch = 0; batch < 20; ++batch) {
+      lanes->stepper->advance(150, lanes->flow, [&](const StepStats& st) { vector_blocks += st.vector_blocks; });
+      one_by_one->stepper->advance(150, one_by_one->flow, [&](const StepStats& st) { without += st.vector_blocks; });
+      int now = 0;
+      for (int i = 0; i < lanes->P.n; ++i) now += lanes->contacts_of(i);
+      contacts = std::max(contacts, now);
+    }
+    const long long blocks = 20 * 149 * (lanes->P.n / 8);  // full blocks of the fused steps
+    EXPECT_GT(vector_blocks, blocks / 4) << "most blocks must take the vector lanes";
+    EXPECT_LT(vector_blocks, blocks) << "and some the one-at-a-time path";
+    EXPECT_EQ(without, 0);
+    EXPECT_GT(contacts, 0) << "the run must exercise contacts";
+
+    EXPECT_EQ(lanes->stepper->neighbors().builds, one_by_one->stepper->neighbors().builds);
+    EXPECT_TRUE(same_bits(lanes->x(), one_by_one->x()));
+    EXPECT_TRUE(same_bits(lanes->v(), one_by_one->v()));
+    EXPECT_TRUE(same_bits(lanes->omega(), one_by_one->omega()));
+    EXPECT_TRUE(same_bits(lanes->force(), one_by_one->force()));
+    EXPECT_TRUE(same_bits(lanes->torque(), one_by_one->torque()));
+    EXPECT_TRUE(same_bits(contact_springs(*lanes), contact_springs(*one_by_one)));
+  }
+}
+
 TEST(FusedSteps, ImplicitAdvanceIsSingleSteps) {
   auto single = sheared_suspension(Integrator::Implicit);
   auto batched = sheared_suspension(Integrator::Implicit);
@@ -142,4 +212,40 @@ TEST(FusedSteps, TheGuardStillStopsAFusedRun) {
   }
   ASSERT_GT(stopped[0], 5) << "the single steps must trip the speed guard after a while";
   EXPECT_EQ(stopped[1], stopped[0]);
+}
+
+TEST(FusedSteps, TheGuardStopsVectorLanesAtTheSameParticle) {
+  // Eight spheres far apart (one block of vector lanes); the sixth moves at
+  // 3 m/s, past the guard's 2 m/s, and drag slows it below 2 m/s only after
+  // many steps: the first fused step must stop with the error a single step
+  // gives, naming the same particle.
+  Scene sc;
+  const double R = sc.particles.radius, L = 80 * R;
+  StepperOptions o;
+  o.integrator = Integrator::Explicit;
+  o.dt = 1e-10;
+  o.speed_limit = 2.0;
+  std::vector<double> x, v;
+  for (int i = 0; i < 8; ++i) {
+    const double p[3] = {(5 + 9 * i) * R, 0.5 * L, (7 + 8 * i) * R};
+    for (double c : p) x.push_back(c);
+    for (int d = 0; d < 3; ++d) v.push_back(i == 5 && d == 2 ? 3.0 : 0.0);
+  }
+  std::string message[2];
+  for (int fusedrun = 0; fusedrun < 2; ++fusedrun) {
+    auto sys = make_system(sc, x, v, {}, {}, L, o);
+    long long blocks = 0;
+    try {
+      if (fusedrun) sys->stepper->advance(50, sys->flow, [&](const StepStats& st) { blocks += st.vector_blocks; });
+      else for (int k = 0; k < 50; ++k) sys->step();
+    } catch (const InstabilityError& e) {
+      message[fusedrun] = e.what();
+    }
+    if (fusedrun) EXPECT_EQ(blocks, 0) << "the guard stops the first fused step";
+  }
+  // The same particle, code and step; the fused run reports the state it
+  // stored, which is the next step's opening kick and drift further on.
+  EXPECT_NE(message[0].find("particle 5 moves faster than the guard"), std::string::npos) << message[0];
+  const auto what_and_when = [](const std::string& m) { return m.substr(0, m.find(" (y = ")) + m.substr(m.find(" at step")); };
+  EXPECT_EQ(what_and_when(message[1]), what_and_when(message[0]));
 }

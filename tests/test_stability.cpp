@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 #include <random>
 #include <vector>
@@ -412,3 +413,41 @@ TEST(Guard, QuickGuardCodeIsTheFullClassification) {
         }
   EXPECT_GT(not_ok, cases / 2) << "most cases must be failures of some kind";
 }
+
+// The guard's classification written out with early returns: the first
+// failing test, in priority order.
+static int reference_guard_code(const Vec3& x, const Vec3& v, const Vec3& om, double L, double vmax) {
+  for (const Vec3* u : {&x, &v, &om})
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite((*u)[c])) return kGuardNotFinite;
+  if (x.y < 0 || x.y > L) return kGuardThroughWall;
+  if (double(norm2(v)) > vmax * vmax) return kGuardTooFast;
+  return kGuardOk;
+}
+
+TEST(Guard, BranchFreeGuardCodeIsTheClassificationInPriorityOrder) {
+  // The fused kernel classifies in vector lanes with selects; it must return
+  // the first failing test's code for every state: sane, non-finite
+  // anywhere, outside the walls, too fast, and combinations of them.
+  const double L = 1e-5, vmax = 10;
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> coords = {0.5 * L, 0.0, L, -1e-9, L + 1e-9, nan, inf, -inf};
+  const std::vector<double> speeds = {0.0, 3.0, -9.9, 10.0, 10.5, nan, inf, -inf};
+  const std::vector<double> spins = {0.0, 1e6, 1e200, nan, inf};
+  int cases = 0;
+  std::map<int, int> seen;
+  for (double cx : coords)
+    for (double cy : coords)
+      for (double s : speeds)
+        for (double w : spins) {
+          const Vec3 x(Real(cx), Real(cy), Real(0.25 * L)), v(Real(0.3 * s), Real(s), Real(0)), om(Real(w), 0, Real(w));
+          const int expected = reference_guard_code(x, v, om, L, vmax);
+          EXPECT_EQ(guard_code(x, v, om, Real(L), Real(vmax)), expected)
+              << "x " << cx << " y " << cy << " v " << s << " spin " << w;
+          ++cases;
+          ++seen[expected];
+        }
+  for (int code : {kGuardNotFinite, kGuardThroughWall, kGuardTooFast, kGuardOk})
+    EXPECT_GT(seen[code], cases / 50) << "code " << code << " must be exercised";
+}
+
