@@ -18,6 +18,7 @@ NeighborList::NeighborList(int n_, Real cutoff_, Real skin_, Box box_)
   cell_start_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_start", ncell + 1);
   cell_count_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_count", ncell);
   cell_particles_ = Kokkos::View<int*, MemSpace>("coagflow::nl_cell_particles", n);
+  row_count_ = Kokkos::View<int*, MemSpace>("coagflow::nl_row_count", n);
 }
 
 void NeighborList::build(const Particles& P) {
@@ -64,13 +65,26 @@ void NeighborList::build(const Particles& P) {
     const int cx = c / (ncy * ncx), cy = (c / ncx) % ncy, cz = c % ncx;
     const int x0 = ncx >= 3 ? cx - 1 : 0, x1 = ncx >= 3 ? cx + 1 : ncx - 1;
     const int y0 = cy > 0 ? cy - 1 : 0, y1 = cy < ncy - 1 ? cy + 1 : ncy - 1;
+    // The cells' indices along the periodic x and z, wrapped once here, not
+    // by a modulo per cell visited (two integer divisions each, which were
+    // most of the build's time in a dilute scene).
+    const int span = x1 - x0 + 1;
+    int wx[3], wz[3];
+    for (int t = 0; t < span; ++t) {
+      const int a = x0 + t, d = x0 - cx + cz + t;  // in [-ncx, 2 ncx)
+      wx[t] = a < 0 ? a + ncx : (a >= ncx ? a - ncx : a);
+      wz[t] = d < 0 ? d + ncx : (d >= ncx ? d - ncx : d);
+    }
+    // Along z the cells of a row (a, b) are consecutive in memory unless the
+    // row wraps: their particles are then one run of cell_particles.
+    const bool z_run = wz[span - 1] - wz[0] == span - 1;
     int count = 0;
-    for (int a = x0; a <= x1; ++a)
-      for (int b = y0; b <= y1; ++b)
-        for (int d = x0 - cx + cz; d <= x1 - cx + cz; ++d) {
-          const int ca = (a % ncx + ncx) % ncx, cd = (d % ncx + ncx) % ncx;
-          const int cc = (ca * ncy + b) * ncx + cd;
-          for (int s = cell_start(cc); s < cell_start(cc + 1); ++s) {
+    for (int ta = 0; ta < span; ++ta)
+      for (int b = y0; b <= y1; ++b) {
+        const int row = (wx[ta] * ncy + b) * ncx;
+        for (int td = 0; td < (z_run ? 1 : span); ++td) {
+          const int first = row + wz[td], last = z_run ? row + wz[span - 1] : first;
+          for (int s = cell_start(first); s < cell_start(last + 1); ++s) {
             const int j = cell_particles(s);
             if (j == i) continue;
             Real dx, dy, dz;
@@ -81,14 +95,20 @@ void NeighborList::build(const Particles& P) {
             }
           }
         }
+      }
     return count;
   };
   auto offsets_ = offsets;
+  auto row_count = row_count_;
+  // Counted in a parallel_for and then scanned: a scan runs its functor
+  // twice, and the visit is most of a build.
+  Kokkos::parallel_for(
+      "coagflow::nl_count", Kokkos::RangePolicy<ExecSpace>(0, np),
+      KOKKOS_LAMBDA(int i) { row_count(i) = visit(i, nullptr, 0); });
   Kokkos::parallel_scan(
-      "coagflow::nl_count", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i, int& sum, bool final) {
-        const int cnt = visit(i, nullptr, 0);
+      "coagflow::nl_offsets", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i, int& sum, bool final) {
         if (final) offsets_(i) = sum;
-        sum += cnt;
+        sum += row_count(i);
         if (final && i == np - 1) offsets_(np) = sum;
       });
   int total = 0;

@@ -87,6 +87,7 @@ class NeighborList {
   PosView x_at_build_;
   int nc_xz_ = 1, nc_y_ = 1;
   Kokkos::View<int*, MemSpace> cell_of_, cell_start_, cell_count_, cell_particles_;
+  Kokkos::View<int*, MemSpace> row_count_;  // entries per row, before the offsets' scan
 };
 
 }  // namespace coagflow
