@@ -206,20 +206,21 @@ struct ForceAssembly {
 
   KOKKOS_FORCEINLINE_FUNCTION void operator()(int call, StepSummary& s) const {
     const int i0 = call * kBlock, i1 = math::min(i0 + kBlock, n);
-    if (kBlock > 1 && i1 - i0 == kBlock && quiet_blocks() && block_is_quiet(i0)) {
-      if (explicit_drag) {
-        quiet_block<true>(i0, s);
-      } else {
-        quiet_block<false>(i0, s);
+    if (kBlock > 1 && i1 - i0 == kBlock && vector_lanes && !has_ext && block_is_quiet(i0)) {
+      if (drift_next && (flow.prescribed || !explicit_drag)) {  // a fused explicit step
+        if (explicit_drag) {
+          quiet_block<true>(i0, s);
+        } else {
+          quiet_block<false>(i0, s);
+        }
+        return;
       }
-      return;
+      if (!kick && !explicit_drag) {  // loads only, drag elsewhere (the implicit integrator)
+        unloaded_block(i0, s);
+        return;
+      }
     }
     for (int i = i0; i < i1; ++i) particle(i, s);
-  }
-
-  // quiet_block applies: a fused explicit step whose loads are drag only.
-  KOKKOS_INLINE_FUNCTION bool quiet_blocks() const {
-    return vector_lanes && drift_next && !has_ext && (flow.prescribed || !explicit_drag);
   }
   KOKKOS_INLINE_FUNCTION bool block_is_quiet(int i0) const {
     return pairs.quiet(i0, i0 + kBlock) && wall.all_clear(i0, kBlock);
@@ -238,6 +239,17 @@ struct ForceAssembly {
       if (guard[c] < s.guard) { s.guard = guard[c]; s.guard_particle = i0 + c; }
       if (rate_bound && rate[c] > s.max_rate) { s.max_rate = rate[c]; s.rate_particle = i0 + c; }
     }
+    s.vector_blocks += 1;
+  }
+
+  // particle() for a block of quiet particles without drag and kick: zero
+  // loads (and zero wall lubrication links, as WallEvaluator::clear sets).
+  KOKKOS_INLINE_FUNCTION void unloaded_block(int i0, StepSummary& s) const {
+    Real* const Fb = row3(F, i0);
+    Real* const Tb = row3(T, i0);
+    for (int r = 0; r < 3 * kBlock; ++r) Fb[r] = Tb[r] = 0;
+    if (wall.implicit_lubrication)
+      for (int c = 0; c < kBlock; ++c) wall.wl.lower(i0 + c) = wall.wl.upper(i0 + c) = 0;
     s.vector_blocks += 1;
   }
 
@@ -325,15 +337,58 @@ struct KickDrift {
   }
 };
 
+// Drift's particles, lane by lane in one vector loop (the arrays start at
+// the block's first particle; restrict parameters, as quiet_lanes): the
+// drift, its squared non-affine displacement (to d2) and the guard code of
+// the new state. The same operations as Drift::particle, so the same bits.
+template <int Lanes>
+KOKKOS_INLINE_FUNCTION void drift_lanes(PosReal* __restrict__ x, const Real* __restrict__ v,
+                                        const Real* __restrict__ om, const PosReal* __restrict__ x_at_build,
+                                        const QuietLaneParams& p, int* __restrict__ guard, Real* __restrict__ d2) {
+  for (int c = 0; c < Lanes; ++c) {
+    const int r = 3 * c;
+    const Vec3 vi(v[r], v[r + 1], v[r + 2]);
+    PosReal nx = x[r], ny = x[r + 1], nz = x[r + 2];
+    drift_position(nx, ny, nz, vi, p.dt, p.box);
+    d2[c] = NeighborList::DisplacementCheck::nonaffine2_from(x_at_build + r, p.box, p.affine_shift, nx, ny, nz);
+    x[r] = nx; x[r + 1] = ny; x[r + 2] = nz;
+    guard[c] = guard_code(Vec3(nx, ny, nz), vi, Vec3(om[r], om[r + 1], om[r + 2]), p.L, p.vmax);
+  }
+}
+
 struct Drift {
   COAGFLOW_STEP_SUMMARY_REDUCTION
+  int n = 0;  // particles
   PosView x;
   VecView v, om;
   Box box;
   Real dt = 0, L = 0, vmax = 0;
   NeighborList::DisplacementCheck moved;
+  bool vector_lanes = true;  // StepperOptions::vector_lanes
 
-  KOKKOS_INLINE_FUNCTION void operator()(int i, StepSummary& s) const {
+  // Blocks of ForceAssembly::kBlock particles: on a CPU a whole block runs in
+  // vector lanes (drift_lanes).
+  static constexpr int kBlock = ForceAssembly::kBlock;
+  int call_count() const { return (n + kBlock - 1) / kBlock; }
+
+  KOKKOS_INLINE_FUNCTION void operator()(int call, StepSummary& s) const {
+    const int i0 = call * kBlock, i1 = math::min(i0 + kBlock, n);
+    if (kBlock > 1 && i1 - i0 == kBlock && vector_lanes) {
+      int guard[kBlock];
+      Real d2[kBlock];
+      const QuietLaneParams p{box, moved.affine_shift, 0, 0, dt, L, vmax};
+      drift_lanes<kBlock>(row3(x, i0), row3(v, i0), row3(om, i0), row3(moved.x_at_build, i0), p, guard, d2);
+      for (int c = 0; c < kBlock; ++c) {  // in ascending order, as particle() would
+        if (d2[c] > s.max_nonaffine2) s.max_nonaffine2 = d2[c];
+        if (guard[c] < s.guard) { s.guard = guard[c]; s.guard_particle = i0 + c; }
+      }
+      s.vector_blocks += 1;
+      return;
+    }
+    for (int i = i0; i < i1; ++i) particle(i, s);
+  }
+
+  KOKKOS_INLINE_FUNCTION void particle(int i, StepSummary& s) const {
     const Vec3 vi = load3(v, i);
     PosReal* const xi = row3(x, i);
     const Real d2 = drift_particle(i, xi, vi, dt, box, moved);

@@ -181,7 +181,9 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     drift.x = P_.x; drift.v = P_.v; drift.om = P_.omega;
     drift.box = box; drift.dt = dt; drift.L = ip_.box; drift.vmax = opt_.speed_limit;
     drift.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 1 - build_step_) * dt);
-    Kokkos::parallel_reduce("coagflow::drift", Kokkos::RangePolicy<ExecSpace>(0, P_.n), drift, sum);
+    drift.n = P_.n;
+    drift.vector_lanes = opt_.vector_lanes;
+    Kokkos::parallel_reduce("coagflow::drift", Kokkos::RangePolicy<ExecSpace>(0, drift.call_count()), drift, sum);
   } else {
     // Velocity Verlet: kick with F(t) and drift (one kernel), rebuild the
     // list if the drift asks for it, forces at t+dt with the half-step
@@ -189,6 +191,7 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     close_explicit_step(flow, open_explicit_step(flow), false, st);
     return st;
   }
+  st.vector_blocks += sum.vector_blocks;
   // Implicit: the drift's positions decide the next step's rebuild.
   if (opt_.integrator == Integrator::Implicit)
     moved_ = !nl_.list_valid(math::sqrt(sum.max_nonaffine2), ip_.shear_rate, (step_ + 1 - build_step_) * dt);

@@ -109,7 +109,7 @@ TEST(FusedSteps, AdvanceMatchesSingleStepsToTheBit) {
 // and an adhesive lower wall. Most blocks of eight spheres carry no pair or
 // wall load and take the vector lanes; those with a dimer or near the wall
 // take the one-at-a-time path. 8 * 12 + 5 spheres: the last block is partial.
-std::unique_ptr<TestSystem> dilute_dimers(bool vector_lanes, bool lubrication) {
+std::unique_ptr<TestSystem> dilute_dimers(bool vector_lanes, bool lubrication, Integrator integrator) {
   Scene sc;
   sc.particles.radius = 50e-9;
   sc.particles.surface_energy = 1e-3;
@@ -134,7 +134,7 @@ std::unique_ptr<TestSystem> dilute_dimers(bool vector_lanes, bool lubrication) {
   for (int i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) v[3 * i + d] = jiggle(rng) + (d == 0 ? sc.flow.shear_rate * x[3 * i + 1] : 0.0);
   StepperOptions o;
-  o.integrator = Integrator::Explicit;
+  o.integrator = integrator;
   o.dt = 1e-11;
   o.speed_limit = 100 * sc.flow.shear_rate * L;
   o.vector_lanes = vector_lanes;
@@ -142,11 +142,19 @@ std::unique_ptr<TestSystem> dilute_dimers(bool vector_lanes, bool lubrication) {
 }
 
 TEST(FusedSteps, VectorLanesMatchOneParticleAtATime) {
-  // With lubrication on, the lanes also bound the damping rate (the guard).
-  for (bool lubrication : {false, true}) {
-    SCOPED_TRACE(lubrication ? "lubrication" : "no lubrication");
-    auto lanes = dilute_dimers(true, lubrication);
-    auto one_by_one = dilute_dimers(false, lubrication);
+  // Explicit: the fused steps' quiet blocks (with lubrication on, the lanes
+  // also bound the damping rate). Implicit: the unloaded blocks of the force
+  // pass and every whole block of the drift.
+  struct Case {
+    Integrator integrator;
+    bool lubrication;
+  };
+  for (const Case cs : {Case{Integrator::Explicit, false}, Case{Integrator::Explicit, true},
+                        Case{Integrator::Implicit, true}}) {
+    const bool implicit = cs.integrator == Integrator::Implicit;
+    SCOPED_TRACE(std::string(implicit ? "implicit" : "explicit") + (cs.lubrication ? ", lubrication" : ""));
+    auto lanes = dilute_dimers(true, cs.lubrication, cs.integrator);
+    auto one_by_one = dilute_dimers(false, cs.lubrication, cs.integrator);
     long long vector_blocks = 0, without = 0;
     int contacts = 0;  // the most seen at once
     for (int batch = 0; batch < 20; ++batch) {
@@ -156,9 +164,12 @@ TEST(FusedSteps, VectorLanesMatchOneParticleAtATime) {
       for (int i = 0; i < lanes->P.n; ++i) now += lanes->contacts_of(i);
       contacts = std::max(contacts, now);
     }
-    const long long blocks = 20 * 149 * (lanes->P.n / 8);  // full blocks of the fused steps
-    EXPECT_GT(vector_blocks, blocks / 4) << "most blocks must take the vector lanes";
-    EXPECT_LT(vector_blocks, blocks) << "and some the one-at-a-time path";
+    // Whole blocks of the force passes that may take the lanes (the fused
+    // steps, or every implicit step), and of the implicit drifts.
+    const long long blocks = 20 * (implicit ? 150 : 149) * (lanes->P.n / 8);
+    const long long drift_blocks = implicit ? 20 * 150 * (lanes->P.n / 8) : 0;
+    EXPECT_GT(vector_blocks - drift_blocks, blocks / 4) << "most blocks must take the vector lanes";
+    EXPECT_LT(vector_blocks - drift_blocks, blocks) << "and some the one-at-a-time path";
     EXPECT_EQ(without, 0);
     EXPECT_GT(contacts, 0) << "the run must exercise contacts";
 
