@@ -15,8 +15,6 @@
 // NeighborList::DisplacementCheck).
 // Each reduces into one StepSummary (a functor-defined reduction, so a
 // single pass produces all the scalars the step needs).
-#include <type_traits>
-
 #include "core/math.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -195,13 +193,12 @@ struct ForceAssembly {
   Real dt = 0, L = 0, vmax = 0, vmax2 = 0;  // vmax2 = vmax^2
   bool vector_lanes = true;  // StepperOptions::vector_lanes
 
-  // Particles a call: a block of eight on a CPU, one on a GPU. A block of
-  // quiet particles (no pair, wall or external load: most of a dilute
-  // scene) in a fused run of explicit steps takes quiet_block, which runs
-  // them in vector lanes; any other block runs particle() one at a time.
-  // Chosen by the memory space, so that the host, which counts the calls,
-  // and the device agree.
-  static constexpr int kBlock = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 8 : 1;
+  // Particles a call (kParticleBlock: eight on a CPU, one on a GPU). A
+  // block of quiet particles (no pair, wall or external load: most of a
+  // dilute scene) takes quiet_block in a fused run of explicit steps, which
+  // runs them in vector lanes, or unloaded_block in an implicit step; any
+  // other block runs particle() one at a time.
+  static constexpr int kBlock = kParticleBlock;
   int call_count() const { return (n + kBlock - 1) / kBlock; }
 
   KOKKOS_FORCEINLINE_FUNCTION void operator()(int call, StepSummary& s) const {
@@ -366,9 +363,9 @@ struct Drift {
   NeighborList::DisplacementCheck moved;
   bool vector_lanes = true;  // StepperOptions::vector_lanes
 
-  // Blocks of ForceAssembly::kBlock particles: on a CPU a whole block runs in
+  // Blocks of kParticleBlock particles: on a CPU a whole block runs in
   // vector lanes (drift_lanes).
-  static constexpr int kBlock = ForceAssembly::kBlock;
+  static constexpr int kBlock = kParticleBlock;
   int call_count() const { return (n + kBlock - 1) / kBlock; }
 
   KOKKOS_INLINE_FUNCTION void operator()(int call, StepSummary& s) const {

@@ -19,6 +19,7 @@ Real neighbor_cutoff(const Particles& P, const InteractionParams& ip) {
 
 TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams& ip, StepperOptions opt)
     : P_(P), C_(C), ip_(ip), opt_(opt), nl_(P.n, neighbor_cutoff(P, ip), opt.skin, Box{ip.box}), implicit_(P.n) {
+  implicit_.vector_lanes = opt.vector_lanes;
   const Real cutoff = nl_.cutoff;
   if (cutoff + opt.skin > Real(0.5) * ip.box)
     throw std::invalid_argument("the box (" + std::to_string(ip.box) + " m) is smaller than twice the neighbour reach (" +

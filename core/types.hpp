@@ -1,6 +1,8 @@
 #pragma once
 // One place for the execution/memory spaces, the floating-point type and the
 // View aliases. Everything else in coagflow uses these names.
+#include <type_traits>
+
 #include <Kokkos_Core.hpp>
 
 namespace coagflow {
@@ -16,6 +18,12 @@ using HostExec = Kokkos::DefaultHostExecutionSpace;
 // kernels whose iterations differ in cost or whose threads may run at
 // different speeds; on a GPU the same as a plain range.
 using DynamicRange = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
+// Particles a call of the per-particle kernels that run blocks of them in
+// vector lanes on a CPU (ForceAssembly, Drift, the implicit solve's setup):
+// eight (an AVX-512 vector of doubles), one on a GPU. Chosen by the memory
+// space, not by __CUDA_ARCH__, so that the host, which counts the calls, and
+// the device agree.
+inline constexpr int kParticleBlock = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 8 : 1;
 
 // Real: forces, velocities, the fluid and every other field. PosReal:
 // positions and the box length. The mixed build keeps positions in double and

@@ -94,6 +94,10 @@ class ImplicitHydrodynamics {
                             const WallLubrication& wl, Real viscosity, const FlowAtParticles& flow, Real dt,
                             Real tolerance, int max_iterations);
 
+  // Host: blocks of particles without pair links set up in vector lanes,
+  // with the same bits as one at a time (StepperOptions::vector_lanes).
+  bool vector_lanes = true;
+
   // out = A in (for tests: the operator must be symmetric positive definite).
   void apply(const Particles& P, const NeighborList& nl, const LubricationLinks& links, const WallLubrication& wl,
              Real viscosity, Real dt, const VecView& in, const VecView& out) const;

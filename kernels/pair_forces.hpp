@@ -21,8 +21,6 @@
 // third law holds exactly (b receives the negated force of a); each thread
 // writes only its own particle's slots. Evaluating each pair once halves the
 // contact-law work against evaluating it from both sides (perf/RESULTS.md).
-#include <type_traits>
-
 #include "core/contacts.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -118,11 +116,11 @@ struct PairEvaluator {
 #endif
 
   // Rows whose contacts share batches: eight a call on a CPU, one on a GPU
-  // (a thread each). Chosen by the build's memory space, not by
-  // __CUDA_ARCH__: call_count() runs on the host and operator() on the
-  // device, and the two must agree on it (with __CUDA_ARCH__ the host pass
-  // counted calls of eight rows and the device pass ran one row a call).
-  static constexpr int kRowsPerCall = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 8 : 1;
+  // (a thread each). Chosen by the build's memory space (kParticleBlock),
+  // not by __CUDA_ARCH__: call_count() runs on the host and operator() on
+  // the device, and the two must agree on it (with __CUDA_ARCH__ the host
+  // pass counted calls of eight rows and the device pass ran one row a call).
+  static constexpr int kRowsPerCall = kParticleBlock;
   bool batch_contacts = true;  // host: the full model's contacts in vector batches (tests turn it off)
 
   // Calls for the whole evaluator list: operator()(call) takes its rows

@@ -144,7 +144,8 @@ std::unique_ptr<TestSystem> dilute_dimers(bool vector_lanes, bool lubrication, I
 TEST(FusedSteps, VectorLanesMatchOneParticleAtATime) {
   // Explicit: the fused steps' quiet blocks (with lubrication on, the lanes
   // also bound the damping rate). Implicit: the unloaded blocks of the force
-  // pass and every whole block of the drift.
+  // pass, every whole block of the drift and the unlinked blocks of the
+  // solve's setup.
   struct Case {
     Integrator integrator;
     bool lubrication;
