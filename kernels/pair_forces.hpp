@@ -377,12 +377,12 @@ struct PairGather {
 
   // No entry of the rows of i0 .. i1 - 1 carries a force or a contact
   // (operator() would sum nothing and keep no slot for any of them). Their
-  // rows are one run of entries: one pass with no branch, which vectorizes.
+  // rows are one run of entries; in a contact-rich scene the first decides.
   KOKKOS_FORCEINLINE_FUNCTION bool quiet(int i0, int i1) const {
     const int* const state = res.state.data();
-    int quiet_all = 1;
-    for (int k = offsets(i0), k1 = offsets(i1); k < k1; ++k) quiet_all &= state[k] == kPairNoForce;
-    return quiet_all != 0;
+    for (int k = offsets(i0), k1 = offsets(i1); k < k1; ++k)
+      if (state[k] != kPairNoForce) return false;
+    return true;
   }
 
   // A contact with j < i: a new one takes a slot in i's table too, a broken
