@@ -15,6 +15,10 @@
 // NeighborList::DisplacementCheck).
 // Each reduces into one StepSummary (a functor-defined reduction, so a
 // single pass produces all the scalars the step needs).
+// On a CPU, ForceAssembly and Drift take blocks of kParticleBlock particles:
+// a block free of pair, wall and external loads (most of a dilute scene)
+// runs in vector lanes (quiet_lanes, drift_lanes), with the same bits as
+// one particle at a time (perf/RESULTS.md §0, eighth session).
 #include "core/math.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -119,8 +123,8 @@ struct StepSummary {
     const_cast<StepSummary&>(dst) = d;                                                                \
   }
 
-// The scalars of quiet_lanes.
-struct QuietLaneParams {
+// The scalars of the lane functions (quiet_lanes, drift_lanes).
+struct LaneParams {
   Box box;
   Real affine_shift, viscosity, shear_rate, dt, L, vmax;
 };
@@ -142,7 +146,7 @@ template <bool Drag, int Lanes>
 KOKKOS_INLINE_FUNCTION void quiet_lanes(PosReal* __restrict__ x, Real* __restrict__ v, Real* __restrict__ om,
                                         const PosReal* __restrict__ x_at_build, const Real* __restrict__ R,
                                         const Real* __restrict__ inv_mass, const Real* __restrict__ inv_inertia,
-                                        const QuietLaneParams& p, int* __restrict__ guard, Real* __restrict__ d2,
+                                        const LaneParams& p, int* __restrict__ guard, Real* __restrict__ d2,
                                         Real* __restrict__ rate) {
   for (int c = 0; c < Lanes; ++c) {
     const int r = 3 * c;
@@ -228,7 +232,7 @@ struct ForceAssembly {
   KOKKOS_INLINE_FUNCTION void quiet_block(int i0, StepSummary& s) const {
     int guard[kBlock];
     Real d2[kBlock], rate[kBlock];
-    const QuietLaneParams p{box, moved.affine_shift, viscosity, flow.shear_rate, dt, L, vmax};
+    const LaneParams p{box, moved.affine_shift, viscosity, flow.shear_rate, dt, L, vmax};
     quiet_lanes<Drag, kBlock>(row3(x, i0), row3(v, i0), row3(om, i0), row3(moved.x_at_build, i0), R.data() + i0,
                               inv_mass.data() + i0, inv_inertia.data() + i0, p, guard, d2, rate);
     for (int c = 0; c < kBlock; ++c) {  // in ascending order, as particle() would
@@ -341,7 +345,7 @@ struct KickDrift {
 template <int Lanes>
 KOKKOS_INLINE_FUNCTION void drift_lanes(PosReal* __restrict__ x, const Real* __restrict__ v,
                                         const Real* __restrict__ om, const PosReal* __restrict__ x_at_build,
-                                        const QuietLaneParams& p, int* __restrict__ guard, Real* __restrict__ d2) {
+                                        const LaneParams& p, int* __restrict__ guard, Real* __restrict__ d2) {
   for (int c = 0; c < Lanes; ++c) {
     const int r = 3 * c;
     const Vec3 vi(v[r], v[r + 1], v[r + 2]);
@@ -373,7 +377,7 @@ struct Drift {
     if (kBlock > 1 && i1 - i0 == kBlock && vector_lanes) {
       int guard[kBlock];
       Real d2[kBlock];
-      const QuietLaneParams p{box, moved.affine_shift, 0, 0, dt, L, vmax};
+      const LaneParams p{box, moved.affine_shift, 0, 0, dt, L, vmax};
       drift_lanes<kBlock>(row3(x, i0), row3(v, i0), row3(om, i0), row3(moved.x_at_build, i0), p, guard, d2);
       for (int c = 0; c < kBlock; ++c) {  // in ascending order, as particle() would
         if (d2[c] > s.max_nonaffine2) s.max_nonaffine2 = d2[c];
