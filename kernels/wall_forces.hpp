@@ -71,28 +71,31 @@ struct WallEvaluator {
   // True when no wall law acts on particle i (its Sum is all zero); else the
   // gaps to the upper and lower wall for near_walls.
   KOKKOS_FORCEINLINE_FUNCTION bool clear(int i, Real& H_up, Real& H_lo) const {
-    const Real Ri = R(i);
-    const PosReal y = row3(x, i)[1];
-    H_up = Real(L - y - Ri);
-    H_lo = Real(y - Ri);
     if (implicit_lubrication) { wl.lower(i) = 0; wl.upper(i) = 0; }
-    return H_up > reach_gap && H_lo > reach_gap && cs.wall_contact(i) == 0;
+    return gaps_clear(row3(x, i)[1], R(i), cs.wall_contact(i), H_up, H_lo);
   }
 
   // clear() for particles i0 .. i0 + count - 1 together, without its
-  // implicit-lubrication side effect (explicit steps only): one pass with no
-  // branch per particle, which vectorizes.
+  // implicit-lubrication side effect (ForceAssembly::unloaded_block zeroes
+  // those links itself): one pass with no branch per particle.
   KOKKOS_INLINE_FUNCTION bool all_clear(int i0, int count) const {
     const PosReal* const xb = row3(x, i0);
     const Real* const Rb = R.data() + i0;
     const int* const contact = cs.wall_contact.data() + i0;
     int clear_all = 1;
     for (int c = 0; c < count; ++c) {
-      const PosReal y = xb[3 * c + 1];
-      const Real H_up = Real(L - y - Rb[c]), H_lo = Real(y - Rb[c]);
-      clear_all &= (H_up > reach_gap) & (H_lo > reach_gap) & (contact[c] == 0);
+      Real H_up, H_lo;
+      clear_all &= gaps_clear(xb[3 * c + 1], Rb[c], contact[c], H_up, H_lo);
     }
     return clear_all != 0;
+  }
+
+  // A particle at height y with radius Ri is beyond every wall law's reach
+  // and not in contact with the lower wall; H_up, H_lo: its gaps.
+  KOKKOS_FORCEINLINE_FUNCTION bool gaps_clear(PosReal y, Real Ri, int wall_contact, Real& H_up, Real& H_lo) const {
+    H_up = Real(L - y - Ri);
+    H_lo = Real(y - Ri);
+    return (H_up > reach_gap) & (H_lo > reach_gap) & (wall_contact == 0);
   }
 
   KOKKOS_INLINE_FUNCTION void near_walls(int i, Real Ri, Real H_up, Real H_lo, Sum& s) const {

@@ -13,6 +13,7 @@
 #include <map>
 #include <string>
 #include <random>
+#include <sstream>
 #include <vector>
 
 #include "core/placement.hpp"
@@ -389,28 +390,39 @@ TEST(ExplicitStability, DragAloneBoundsTheStepWithoutLubrication) {
   EXPECT_NO_THROW(good->run(50));
 }
 
-TEST(Guard, QuickGuardCodeIsTheFullClassification) {
-  // The fused kernel's short test must return guard_code's answer for every
-  // state: sane, non-finite anywhere, outside the walls, too fast, and a
-  // spin whose square overflows while it is finite.
-  const double L = 1e-5, vmax = 10;
+// Every state of a grid for the guard tests: sane, non-finite anywhere,
+// outside the walls, too fast, a spin whose square overflows while it is
+// finite, and combinations of them. f(xp, x, v, om, what) with xp the
+// position in PosReal and x in Real (L = 1e-5 m, vmax = 10 m/s).
+template <class F>
+void for_each_guard_state(F&& f) {
+  const double L = 1e-5;
   const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<double> coords = {0.5 * L, 0.0, L, -1e-9, L + 1e-9, nan, inf, -inf};
   const std::vector<double> speeds = {0.0, 3.0, -9.9, 10.0, 10.5, nan, inf, -inf};
   const std::vector<double> spins = {0.0, 1e6, 1e200, nan, inf};
-  int cases = 0, not_ok = 0;
   for (double cx : coords)
     for (double cy : coords)
       for (double s : speeds)
         for (double w : spins) {
           const PosReal xp[3] = {PosReal(cx), PosReal(cy), PosReal(0.25 * L)};
           const Vec3 x(Real(cx), Real(cy), Real(0.25 * L)), v(Real(0.3 * s), Real(s), Real(0)), om(Real(w), 0, Real(w));
-          const int full = guard_code(x, v, om, Real(L), Real(vmax));
-          EXPECT_EQ(quick_guard_code(xp, v, om, Real(L), Real(vmax * vmax), Real(vmax)), full)
-              << "x " << cx << " y " << cy << " v " << s << " spin " << w;
-          ++cases;
-          not_ok += full != kGuardOk;
+          std::ostringstream what;
+          what << "x " << cx << " y " << cy << " v " << s << " spin " << w;
+          f(xp, x, v, om, what.str());
         }
+}
+
+TEST(Guard, QuickGuardCodeIsTheFullClassification) {
+  // The fused kernel's short test must return guard_code's answer for every state.
+  const double L = 1e-5, vmax = 10;
+  int cases = 0, not_ok = 0;
+  for_each_guard_state([&](const PosReal* xp, const Vec3& x, const Vec3& v, const Vec3& om, const std::string& what) {
+    const int full = guard_code(x, v, om, Real(L), Real(vmax));
+    EXPECT_EQ(quick_guard_code(xp, v, om, Real(L), Real(vmax * vmax), Real(vmax)), full) << what;
+    ++cases;
+    not_ok += full != kGuardOk;
+  });
   EXPECT_GT(not_ok, cases / 2) << "most cases must be failures of some kind";
 }
 
@@ -427,26 +439,16 @@ static int reference_guard_code(const Vec3& x, const Vec3& v, const Vec3& om, do
 
 TEST(Guard, BranchFreeGuardCodeIsTheClassificationInPriorityOrder) {
   // The fused kernel classifies in vector lanes with selects; it must return
-  // the first failing test's code for every state: sane, non-finite
-  // anywhere, outside the walls, too fast, and combinations of them.
+  // the first failing test's code for every state.
   const double L = 1e-5, vmax = 10;
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
-  const std::vector<double> coords = {0.5 * L, 0.0, L, -1e-9, L + 1e-9, nan, inf, -inf};
-  const std::vector<double> speeds = {0.0, 3.0, -9.9, 10.0, 10.5, nan, inf, -inf};
-  const std::vector<double> spins = {0.0, 1e6, 1e200, nan, inf};
   int cases = 0;
   std::map<int, int> seen;
-  for (double cx : coords)
-    for (double cy : coords)
-      for (double s : speeds)
-        for (double w : spins) {
-          const Vec3 x(Real(cx), Real(cy), Real(0.25 * L)), v(Real(0.3 * s), Real(s), Real(0)), om(Real(w), 0, Real(w));
-          const int expected = reference_guard_code(x, v, om, L, vmax);
-          EXPECT_EQ(guard_code(x, v, om, Real(L), Real(vmax)), expected)
-              << "x " << cx << " y " << cy << " v " << s << " spin " << w;
-          ++cases;
-          ++seen[expected];
-        }
+  for_each_guard_state([&](const PosReal*, const Vec3& x, const Vec3& v, const Vec3& om, const std::string& what) {
+    const int expected = reference_guard_code(x, v, om, L, vmax);
+    EXPECT_EQ(guard_code(x, v, om, Real(L), Real(vmax)), expected) << what;
+    ++cases;
+    ++seen[expected];
+  });
   for (int code : {kGuardNotFinite, kGuardThroughWall, kGuardTooFast, kGuardOk})
     EXPECT_GT(seen[code], cases / 50) << "code " << code << " must be exercised";
 }
