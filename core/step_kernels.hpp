@@ -84,7 +84,7 @@ struct StepSummary {
   int guard_particle = -1;
   int overflow = 0;          // some particle ran out of contact slots
   Real max_nonaffine2 = 0;   // largest squared non-affine displacement since the list build
-  int vector_blocks = 0;     // ForceAssembly blocks run by quiet_block
+  int vector_blocks = 0;     // blocks run in vector lanes (quiet, unloaded and drift blocks)
 
   KOKKOS_INLINE_FUNCTION void merge(const StepSummary& o) {
     if (o.max_penetration > max_penetration) max_penetration = o.max_penetration;
