@@ -195,16 +195,22 @@ TEST(FusedSteps, ImplicitAdvanceIsSingleSteps) {
   EXPECT_TRUE(same_bits(batched->v(), single->v()));
 }
 
+// Explicit steps of 0.1 ns with the speed guard at 2 m/s.
+static StepperOptions guard_options() {
+  StepperOptions o;
+  o.integrator = Integrator::Explicit;
+  o.dt = 1e-10;
+  o.speed_limit = 2.0;
+  return o;
+}
+
 TEST(FusedSteps, TheGuardStillStopsAFusedRun) {
   // A particle pushed along x by 1e-8 N runs up to its terminal speed F/(6 pi
   // eta R) = 4.2 m/s, past the guard's 2 m/s after ~25 steps: the guard must
   // stop the batch with the error a single step gives, at the same step.
   Scene sc;
   const double R = sc.particles.radius, L = 40 * R;
-  StepperOptions o;
-  o.integrator = Integrator::Explicit;
-  o.dt = 1e-10;
-  o.speed_limit = 2.0;
+  const StepperOptions o = guard_options();
   const std::vector<double> x = {0.5 * L, 0.5 * L, 0.5 * L};
   long long stopped[2] = {-1, -1};
   for (int fusedrun = 0; fusedrun < 2; ++fusedrun) {
@@ -233,10 +239,7 @@ TEST(FusedSteps, TheGuardStopsVectorLanesAtTheSameParticle) {
   // gives, naming the same particle.
   Scene sc;
   const double R = sc.particles.radius, L = 80 * R;
-  StepperOptions o;
-  o.integrator = Integrator::Explicit;
-  o.dt = 1e-10;
-  o.speed_limit = 2.0;
+  const StepperOptions o = guard_options();
   std::vector<double> x, v;
   for (int i = 0; i < 8; ++i) {
     const double p[3] = {(5 + 9 * i) * R, 0.5 * L, (7 + 8 * i) * R};
