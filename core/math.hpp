@@ -24,7 +24,7 @@ namespace detail {
 // (so t*t is exact and t >= the root), and one Newton step, which leaves an
 // error below 0.667 ulp (tested against cbrtl). glibc's cbrt goes through
 // frexp/scalbn calls and cost ~20% of a JKR contact.
-KOKKOS_INLINE_FUNCTION double cbrt_positive_normal(double x) {
+KOKKOS_FORCEINLINE_FUNCTION double cbrt_positive_normal(double x) {
   unsigned long long bits;
   memcpy(&bits, &x, sizeof bits);
   // The high word's division in 32 bits (the same value: it fits), which
@@ -61,7 +61,7 @@ KOKKOS_INLINE_FUNCTION double cbrt(double x) {
 KOKKOS_INLINE_FUNCTION float cbrt(float x) { return ::cbrtf(x); }
 // Cube root of x known to lie in [1e-300, 1e300]: no branch, so a loop of
 // them vectorizes on the host (the JKR roots of PairEvaluator's blocks).
-KOKKOS_INLINE_FUNCTION double cbrt_in_range(double x) {
+KOKKOS_FORCEINLINE_FUNCTION double cbrt_in_range(double x) {
 #if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
   return ::cbrt(x);
 #else

@@ -3,6 +3,8 @@
 #include <limits>
 #include <sstream>
 
+#include "core/home_shares.hpp"
+
 namespace coagflow {
 
 // The list must hold every pair that can interact before the next rebuild:
@@ -105,11 +107,10 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   // The next step's drift ends at step_ + 2 (compute_forces runs before ++step_).
   fa.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 2 - build_step_) * opt_.dt);
   fa.dt = opt_.dt; fa.L = ip_.box; fa.vmax = opt_.speed_limit; fa.vmax2 = opt_.speed_limit * opt_.speed_limit;
-  // Threads take chunks of 256 particles (blocks of ForceAssembly::kBlock) as
-  // they go, not fixed halves: when
-  // another process loads one core, fixed halves keep the other waiting (a
-  // dilute step on 2 threads ran 1.6x faster in chunks with one core loaded,
-  // and the same unloaded: perf/RESULTS.md §0, seventh session). Each
+  // Threads take chunks of 256 particles (blocks of ForceAssembly::kBlock),
+  // from their home shares first (core/home_shares.hpp): the particles stay
+  // on the core whose cache holds them, and a core slowed by another process
+  // does not keep the other waiting. Each
   // particle's results do not depend on the order; the summary's maxima and
   // counts do not either (ties go to the lower index), and its one
   // floating-point sum, the upper wall's force (a diagnostic, never fed
@@ -118,8 +119,7 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   StepSummary sum;
   fa.n = P_.n;
   fa.vector_lanes = opt_.vector_lanes;
-  Kokkos::parallel_reduce("coagflow::force_assembly",
-                          DynamicRange(0, fa.call_count()).set_chunk_size(256 / ForceAssembly::kBlock), fa, sum);
+  parallel_reduce_on_home_shares("coagflow::force_assembly", fa.call_count(), 256 / ForceAssembly::kBlock, fa, sum);
   st.max_overlap_ratio = math::max(ps.max_overlap_ratio, sum.max_penetration);
   st.upper_wall_force_x = sum.upper_force_x;
   st.wall_contacts = sum.wall_contacts;

@@ -14,10 +14,6 @@ using ExecSpace = Kokkos::DefaultExecutionSpace;
 #endif
 using MemSpace = ExecSpace::memory_space;
 using HostExec = Kokkos::DefaultHostExecutionSpace;
-// A range whose host threads take chunks as they go (set_chunk_size), for
-// kernels whose iterations differ in cost or whose threads may run at
-// different speeds; on a GPU the same as a plain range.
-using DynamicRange = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>;
 // Particles a call of the per-particle kernels that run blocks of them in
 // vector lanes on a CPU (ForceAssembly, Drift, the implicit solve's setup):
 // eight (an AVX-512 vector of doubles), one on a GPU. Chosen by the memory

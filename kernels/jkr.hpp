@@ -61,8 +61,11 @@ KOKKOS_INLINE_FUNCTION Real jkr_d_of_x(Real x) {
 // In double, d is also clamped to at most 1e100, far beyond any contact a
 // run survives (the overlap guard stops it at a few per cent of R), so that
 // the cube root's argument stays in range: the function then has no branch
-// and vectorizes (PairEvaluator takes a block of roots in one loop).
-KOKKOS_INLINE_FUNCTION Real jkr_sqrt_x_of_d(Real d) {
+// and vectorizes (PairEvaluator takes a block of roots in one loop). Forced
+// inline: called out of line, it keeps the contact batches' loop from
+// vectorizing, which made the pair pass 2.7x slower when GCC 12 once
+// declined to inline it (perf/RESULTS.md §0, ninth session).
+KOKKOS_FORCEINLINE_FUNCTION Real jkr_sqrt_x_of_d(Real d) {
   d = math::max(d, Real(-1));
   if (sizeof(Real) == 8) d = math::min(d, Real(1e100));
   const Real P = d / Real(2.0 * kCbrt6);

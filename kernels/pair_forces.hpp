@@ -22,6 +22,7 @@
 // writes only its own particle's slots. Evaluating each pair once halves the
 // contact-law work against evaluating it from both sides (perf/RESULTS.md).
 #include "core/contacts.hpp"
+#include "core/home_shares.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
@@ -427,14 +428,14 @@ inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C
 
 // Pass 1 over the particles with a partner above them. Rows differ in work
 // (contacts cost several times a pair out of reach), so threads take chunks
-// of 16 calls as they go: 14 % faster on 2 threads on the cubic block than
-// halves (perf/RESULTS.md §0, seventh session). The reductions are maxima,
-// the same in any order, and each call writes only its own pairs' entries.
+// of 16 calls, from their home shares first (core/home_shares.hpp). The
+// reductions are maxima, the same in any order, and each call writes only
+// its own pairs' entries.
 inline PairForceStats evaluate_pairs(const PairEvaluator& e) {
   Real max_ov = 0;
   int overflow = 0;
-  Kokkos::parallel_reduce("coagflow::pair_forces", DynamicRange(0, e.call_count()).set_chunk_size(16), e,
-                          Kokkos::Max<Real>(max_ov), Kokkos::Max<int>(overflow));
+  parallel_reduce_on_home_shares("coagflow::pair_forces", e.call_count(), 16, e, Kokkos::Max<Real>(max_ov),
+                                 Kokkos::Max<int>(overflow));
   PairForceStats stats;
   stats.max_overlap_ratio = math::max(max_ov, Real(0));
   stats.overflow = overflow > 0 ? 1 : 0;  // the Max reducer starts from the lowest int
