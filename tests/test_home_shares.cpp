@@ -13,7 +13,9 @@
 
 using namespace coagflow;
 
-namespace {
+// A named namespace: nvcc warns about the implicit destructor of a functor
+// holding a View in an anonymous one.
+namespace home_shares_test {
 
 // Counts the runs of each call and reduces the largest call and the number of runs.
 struct CountRuns {
@@ -45,7 +47,11 @@ struct CallRange {
   }
 };
 
-}  // namespace
+}  // namespace home_shares_test
+
+using home_shares_test::CallRange;
+using home_shares_test::CountRuns;
+using home_shares_test::Range;
 
 TEST(HomeShares, EveryCallRunsExactlyOnce) {
   for (int count : {0, 1, 3, 17, 1000, 100003}) {
