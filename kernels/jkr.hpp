@@ -104,7 +104,7 @@ struct JkrContact {
                 // coefficients follow without more roots; Hertz: 0
 };
 // From the root y = jkr_sqrt_x_of_d(overlap / deltaC), when the caller has it.
-KOKKOS_INLINE_FUNCTION JkrContact jkr_contact_from_root(Real y, JkrScales s) {
+KOKKOS_FORCEINLINE_FUNCTION JkrContact jkr_contact_from_root(Real y, JkrScales s) {
   const Real y3 = y * y * y;
   return JkrContact{s.a0 * y * y, Real(4) * s.FC * y3 * (y3 - Real(1)), y};
 }
@@ -171,7 +171,7 @@ KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient(Real e, Real mstar, Real 
 // sqrt(m* (4/3) E* a0 y^2) = sqrt(m* (4/3) E* a0) y. The square root no
 // longer waits for the JKR root, which shortens a contact's longest chain of
 // dependent operations. prefactor = damping_prefactor(e), cached per scene.
-KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient_jkr(Real prefactor, Real mstar, Real a0, Real y, Real Estar) {
+KOKKOS_FORCEINLINE_FUNCTION Real normal_damping_coefficient_jkr(Real prefactor, Real mstar, Real a0, Real y, Real Estar) {
   return prefactor * math::sqrt(mstar * (Real(4.0 / 3.0) * Estar * a0)) * y;
 }
 

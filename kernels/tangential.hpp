@@ -15,6 +15,10 @@
 //
 // Springs are histories the caller stores per contact (ContactStore) and
 // passes back next step; each law returns the updated spring.
+//
+// The laws the contact batches run (kernels/contact_batch.hpp) are forced
+// inline: one call left out of line keeps the batches' loop from
+// vectorizing (perf/RESULTS.md §0, ninth session).
 #include "core/math.hpp"
 #include "core/types.hpp"
 #include "core/vec3.hpp"
@@ -22,10 +26,10 @@
 namespace coagflow::law {
 
 // Tangential part of a vector: a - (a.n) n  (n a unit vector).
-KOKKOS_INLINE_FUNCTION Vec3 tangential_part(Vec3 a, Vec3 n) { return a - dot(a, n) * n; }
+KOKKOS_FORCEINLINE_FUNCTION Vec3 tangential_part(Vec3 a, Vec3 n) { return a - dot(a, n) * n; }
 
 // Relative velocity of the contact point of i against that of j.
-KOKKOS_INLINE_FUNCTION Vec3 contact_velocity_pair(Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj, Real Ri, Real Rj,
+KOKKOS_FORCEINLINE_FUNCTION Vec3 contact_velocity_pair(Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj, Real Ri, Real Rj,
                                                   Vec3 n) {
   return vi - vj + cross(Ri * wi + Rj * wj, n);
 }
@@ -38,7 +42,7 @@ KOKKOS_INLINE_FUNCTION Vec3 contact_velocity_wall(Vec3 vi, Vec3 v_wall, Vec3 wi,
 namespace detail {
 // |a| without squaring tiny SI magnitudes: moments of ~1e-21 N m square to
 // below FLT_MIN, which would make the caps inexact in a float build.
-KOKKOS_INLINE_FUNCTION Real scaled_norm(Vec3 a) {
+KOKKOS_FORCEINLINE_FUNCTION Real scaled_norm(Vec3 a) {
   if (sizeof(Real) == 8) return norm(a);  // double: ~1e-42 squares fine (DBL_MIN ~ 2e-308)
   const Real s = math::max(math::fabs(a.x), math::max(math::fabs(a.y), math::fabs(a.z)));
   if (!(s > Real(0))) return s;
@@ -51,7 +55,7 @@ KOKKOS_INLINE_FUNCTION Real scaled_norm(Vec3 a) {
 // has become parallel to n (no direction left to keep). For a rotation of n
 // by dphi the spring follows the rotation to O(dphi^2) per step, so the error
 // over a fixed angle vanishes linearly with the step (tested).
-KOKKOS_INLINE_FUNCTION Vec3 project_spring(Vec3 spring, Vec3 n) {
+KOKKOS_FORCEINLINE_FUNCTION Vec3 project_spring(Vec3 spring, Vec3 n) {
   const Real len2 = norm2(spring);
   if (len2 <= Real(0)) return Vec3();
   const Vec3 t = tangential_part(spring, n);
@@ -74,7 +78,7 @@ struct SlidingResult {
 // stored spring with the same w_t reproduces the capped force exactly.
 // w_t must be tangential (use tangential_part). With kT = 0 (zero contact
 // radius) there is no spring to reset and xi is cleared.
-KOKKOS_INLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT, Real etaT,
+KOKKOS_FORCEINLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT, Real etaT,
                                                    Real Fcrit, Real dt) {
   SlidingResult r;
   r.spring = project_spring(spring_old, n) + dt * w_t;
@@ -98,7 +102,7 @@ struct TwistResult {
 // Twisting: theta += omega_twist dt with omega_twist = (W_i - W_j).n;
 // M = -kQ theta - etaQ omega_twist; |M| <= Mcap, spring reset on the cap as
 // for sliding.
-KOKKOS_INLINE_FUNCTION TwistResult twisting_moment(Real angle_old, Real omega_twist, Real kQ, Real etaQ,
+KOKKOS_FORCEINLINE_FUNCTION TwistResult twisting_moment(Real angle_old, Real omega_twist, Real kQ, Real etaQ,
                                                    Real Mcap, Real dt) {
   TwistResult r;
   r.angle = angle_old + omega_twist * dt;
@@ -120,7 +124,7 @@ struct RollResult {
 // part of W_i - W_j (wall: of W_i); M = -kR theta - etaR omega_t;
 // |M| <= Mcap, reset on the cap as for sliding. With kR = 0 (no adhesion:
 // Mcap = kR theta_crit = 0 too) the moment is zero and the angle is cleared.
-KOKKOS_INLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR, Real etaR,
+KOKKOS_FORCEINLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR, Real etaR,
                                                  Real Mcap, Real dt) {
   RollResult r;
   r.angle = project_spring(angle_old, n) + dt * omega_t;
@@ -148,7 +152,7 @@ struct TangentialCoefficients {
 
 namespace detail {
 // Every coefficient, given the rolling stiffness kR.
-KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients_given_kR(Real a, Real Gstar, Real etaN, Real Fne,
+KOKKOS_FORCEINLINE_FUNCTION TangentialCoefficients tangential_coefficients_given_kR(Real a, Real Gstar, Real etaN, Real Fne,
                                                                                Real FC, Real Rstar, Real mu,
                                                                                Real theta_crit, Real kR) {
   TangentialCoefficients c;
@@ -182,7 +186,7 @@ KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients_given_kR(R
 
 // A JKR contact from its root y = sqrt(a/a0): kR = 4 F_C (a/a0)^{3/2} R* =
 // 4 F_C y^3 R*, no branch (the vector batches of PairEvaluator).
-KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients_jkr(Real a, Real Gstar, Real etaN, Real Fne,
+KOKKOS_FORCEINLINE_FUNCTION TangentialCoefficients tangential_coefficients_jkr(Real a, Real Gstar, Real etaN, Real Fne,
                                                                           Real FC, Real Rstar, Real mu,
                                                                           Real theta_crit, Real root) {
   return detail::tangential_coefficients_given_kR(a, Gstar, etaN, Fne, FC, Rstar, mu, theta_crit,
