@@ -586,9 +586,6 @@ TEST(LubricationDynamics, ReferenceSolverMatchesTheLeadingTermClosedForm) {
   //   m* h'' = -F - (6 pi eta R^2 / (4 h)) h'
   // has the exact first integral m* h' + (6 pi eta R^2/4) ln h + F t = const
   // and, once overdamped, h(t) = h0 exp(-4 F t / (6 pi eta R^2)).
-  Resistance lead{Law::PairLeading};
-  lead.eps_out = 1e30L;  // no window, no subtraction
-  lead.eps_in = 0;
   const LD k = 6 * LD(kPi) * kEta * kR * kR / 4;
   const LD F = kPush, mstar = mass_of(kR) / 2, h0 = 0.5L * kR;
   const GapOde ode{mstar, F, 0, [&](LD h) { return k / h; }};

@@ -53,7 +53,7 @@ std::string read_file(const fs::path& path) {
 }  // namespace
 
 TEST(SceneIo, EmptySceneGivesEveryDefault) {
-  const Scene defaults;
+  const Scene defaults{};
   EXPECT_TRUE(scene_differences(parse_scene_string("", "empty.toml"), defaults).empty());
   EXPECT_TRUE(scene_differences(load_scene(""), defaults).empty());
   // Empty sections and comments change nothing either.
@@ -286,7 +286,7 @@ TEST(SceneIo, ResolvedSceneRoundTrips) {
     EXPECT_NE(text.find("\n" + name + " = "), std::string::npos) << key;
   }
   // The defaults round-trip too.
-  const Scene defaults;
+  const Scene defaults{};
   EXPECT_TRUE(scene_differences(parse_scene_string(scene_to_toml(defaults), "d.toml"), defaults).empty());
   fs::remove_all(dir);
 }
