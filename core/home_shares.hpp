@@ -13,7 +13,7 @@
 // stealing keep the data on its core while the cores run equally fast and
 // still balance the work when they do not (perf/RESULTS.md §0, ninth
 // session: 10 % more particle-steps a second on the cubic block on 2
-// threads, 1.4-2x more with the second core loaded).
+// threads, 1.4-3x more with the second core loaded).
 //
 // Which thread runs a call does not change what the call computes; the
 // callers' calls write only their own outputs and reduce maxima and counts,
@@ -37,7 +37,9 @@ struct alignas(64) HomeShare {
   std::atomic<std::uint64_t> bounds{0};
 
   static std::uint64_t pack(std::uint32_t front, std::uint32_t back) { return (std::uint64_t(front) << 32) | back; }
-  void reset(int front, int back) { bounds.store(pack(std::uint32_t(front), std::uint32_t(back)), std::memory_order_relaxed); }
+  void reset(int front, int back) {
+    bounds.store(pack(std::uint32_t(front), std::uint32_t(back)), std::memory_order_relaxed);
+  }
 
   // Up to `chunk` calls [first, last) from the front (the owner) or the back
   // (a thief); false once the share is used up.
@@ -92,7 +94,8 @@ void parallel_reduce_on_home_shares(const char* name, int count, int chunk, cons
       for (int t = 0; t < threads; ++t)
         shares[t].reset(int(std::int64_t(count) * t / threads), int(std::int64_t(count) * (t + 1) / threads));
       // One index per thread (a static range of `threads` indices).
-      Kokkos::parallel_reduce(name, Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Static>>(0, threads).set_chunk_size(1),
+      using OneIndexPerThread = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Static>>;
+      Kokkos::parallel_reduce(name, OneIndexPerThread(0, threads).set_chunk_size(1),
                               detail::OnHomeShares<Functor>(functor, shares.get(), threads, chunk),
                               std::forward<Results>(results)...);
       return;

@@ -171,7 +171,8 @@ KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient(Real e, Real mstar, Real 
 // sqrt(m* (4/3) E* a0 y^2) = sqrt(m* (4/3) E* a0) y. The square root no
 // longer waits for the JKR root, which shortens a contact's longest chain of
 // dependent operations. prefactor = damping_prefactor(e), cached per scene.
-KOKKOS_FORCEINLINE_FUNCTION Real normal_damping_coefficient_jkr(Real prefactor, Real mstar, Real a0, Real y, Real Estar) {
+KOKKOS_FORCEINLINE_FUNCTION Real normal_damping_coefficient_jkr(Real prefactor, Real mstar, Real a0, Real y,
+                                                                Real Estar) {
   return prefactor * math::sqrt(mstar * (Real(4.0 / 3.0) * Estar * a0)) * y;
 }
 

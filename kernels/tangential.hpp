@@ -30,7 +30,7 @@ KOKKOS_FORCEINLINE_FUNCTION Vec3 tangential_part(Vec3 a, Vec3 n) { return a - do
 
 // Relative velocity of the contact point of i against that of j.
 KOKKOS_FORCEINLINE_FUNCTION Vec3 contact_velocity_pair(Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj, Real Ri, Real Rj,
-                                                  Vec3 n) {
+                                                       Vec3 n) {
   return vi - vj + cross(Ri * wi + Rj * wj, n);
 }
 
@@ -79,7 +79,7 @@ struct SlidingResult {
 // w_t must be tangential (use tangential_part). With kT = 0 (zero contact
 // radius) there is no spring to reset and xi is cleared.
 KOKKOS_FORCEINLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT, Real etaT,
-                                                   Real Fcrit, Real dt) {
+                                                        Real Fcrit, Real dt) {
   SlidingResult r;
   r.spring = project_spring(spring_old, n) + dt * w_t;
   r.force = -kT * r.spring - etaT * w_t;
@@ -103,7 +103,7 @@ struct TwistResult {
 // M = -kQ theta - etaQ omega_twist; |M| <= Mcap, spring reset on the cap as
 // for sliding.
 KOKKOS_FORCEINLINE_FUNCTION TwistResult twisting_moment(Real angle_old, Real omega_twist, Real kQ, Real etaQ,
-                                                   Real Mcap, Real dt) {
+                                                        Real Mcap, Real dt) {
   TwistResult r;
   r.angle = angle_old + omega_twist * dt;
   r.moment = -kQ * r.angle - etaQ * omega_twist;
@@ -125,7 +125,7 @@ struct RollResult {
 // |M| <= Mcap, reset on the cap as for sliding. With kR = 0 (no adhesion:
 // Mcap = kR theta_crit = 0 too) the moment is zero and the angle is cleared.
 KOKKOS_FORCEINLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR, Real etaR,
-                                                 Real Mcap, Real dt) {
+                                                      Real Mcap, Real dt) {
   RollResult r;
   r.angle = project_spring(angle_old, n) + dt * omega_t;
   r.moment = -kR * r.angle - etaR * omega_t;
@@ -152,9 +152,9 @@ struct TangentialCoefficients {
 
 namespace detail {
 // Every coefficient, given the rolling stiffness kR.
-KOKKOS_FORCEINLINE_FUNCTION TangentialCoefficients tangential_coefficients_given_kR(Real a, Real Gstar, Real etaN, Real Fne,
-                                                                               Real FC, Real Rstar, Real mu,
-                                                                               Real theta_crit, Real kR) {
+KOKKOS_FORCEINLINE_FUNCTION TangentialCoefficients tangential_coefficients_given_kR(Real a, Real Gstar, Real etaN,
+                                                                                    Real Fne, Real FC, Real Rstar,
+                                                                                    Real mu, Real theta_crit, Real kR) {
   TangentialCoefficients c;
   const Real load = math::fabs(Fne + Real(2) * FC);
   c.kT = Real(8) * Gstar * a;
@@ -187,8 +187,8 @@ KOKKOS_FORCEINLINE_FUNCTION TangentialCoefficients tangential_coefficients_given
 // A JKR contact from its root y = sqrt(a/a0): kR = 4 F_C (a/a0)^{3/2} R* =
 // 4 F_C y^3 R*, no branch (the vector batches of PairEvaluator).
 KOKKOS_FORCEINLINE_FUNCTION TangentialCoefficients tangential_coefficients_jkr(Real a, Real Gstar, Real etaN, Real Fne,
-                                                                          Real FC, Real Rstar, Real mu,
-                                                                          Real theta_crit, Real root) {
+                                                                               Real FC, Real Rstar, Real mu,
+                                                                               Real theta_crit, Real root) {
   return detail::tangential_coefficients_given_kR(a, Gstar, etaN, Fne, FC, Rstar, mu, theta_crit,
                                                   Real(4) * FC * (root * root * root) * Rstar);
 }
