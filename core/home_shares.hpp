@@ -80,6 +80,18 @@ struct OnHomeShares : Functor {
     }
   }
 };
+
+// The shares of `threads` threads, kept from call to call (two calls a step
+// need no allocation); one set per calling host thread, since no call nests.
+inline HomeShare* home_shares(int threads) {
+  thread_local std::unique_ptr<HomeShare[]> shares;
+  thread_local int size = 0;
+  if (size < threads) {
+    shares.reset(new HomeShare[threads]);
+    size = threads;
+  }
+  return shares.get();
+}
 }  // namespace detail
 
 // Kokkos::parallel_reduce(name, range 0 .. count-1, functor, results...),
@@ -90,13 +102,13 @@ void parallel_reduce_on_home_shares(const char* name, int count, int chunk, cons
   if constexpr (std::is_same<MemSpace, Kokkos::HostSpace>::value) {
     const int threads = ExecSpace::concurrency();
     if (threads > 1) {
-      std::unique_ptr<detail::HomeShare[]> shares(new detail::HomeShare[threads]);
+      detail::HomeShare* const shares = detail::home_shares(threads);
       for (int t = 0; t < threads; ++t)
         shares[t].reset(int(std::int64_t(count) * t / threads), int(std::int64_t(count) * (t + 1) / threads));
       // One index per thread (a static range of `threads` indices).
       using OneIndexPerThread = Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Static>>;
       Kokkos::parallel_reduce(name, OneIndexPerThread(0, threads).set_chunk_size(1),
-                              detail::OnHomeShares<Functor>(functor, shares.get(), threads, chunk),
+                              detail::OnHomeShares<Functor>(functor, shares, threads, chunk),
                               std::forward<Results>(results)...);
       return;
     }

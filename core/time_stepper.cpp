@@ -230,11 +230,11 @@ Real TimeStepper::close_explicit_step(const FlowAtParticles& flow, Real max_nona
   have_forces_ = true;
   ++step_;
   if (sum.guard != kGuardOk || st.max_overlap_ratio > opt_.max_overlap)
-    throw_guard(sum.guard, sum.guard_particle, st.max_overlap_ratio);
+    throw_guard(sum.guard, sum.guard_particle, st.max_overlap_ratio, open_next);
   return open_next ? sum.max_nonaffine2 : Real(0);
 }
 
-void TimeStepper::throw_guard(int code, int particle, Real overlap) const {
+void TimeStepper::throw_guard(int code, int particle, Real overlap, bool opened_next) const {
   // The message (built only now) says what, when, where and what to change.
   const double dt = opt_.dt;
   std::ostringstream advice;
@@ -255,8 +255,10 @@ void TimeStepper::throw_guard(int code, int particle, Real overlap) const {
     if (code == kGuardThroughWall) msg << " went through a wall";
     if (code == kGuardTooFast)
       msg << " moves faster than the guard's limit of " << opt_.speed_limit << " m/s (kinetic energy blow-up)";
-    msg << " (y = " << hx(1) << " m of L = " << ip_.box << " m, v = (" << hv(0) << ", " << hv(1) << ", " << hv(2)
-        << ") m/s)";
+    // A fused explicit step has already given the particle the next step's
+    // half kick and drift when the guard's verdict reaches the host.
+    msg << " (" << (opened_next ? "after the next step's half kick and drift: " : "") << "y = " << hx(1) << " m of L = " << ip_.box
+        << " m, v = (" << hv(0) << ", " << hv(1) << ", " << hv(2) << ") m/s)";
   } else {
     msg << "unstable run: an overlap reached " << overlap << " R (the guard allows time.max_overlap = "
         << opt_.max_overlap << " R)";

@@ -125,7 +125,10 @@ class TimeStepper {
   void throw_rate_guard(Real rate, int particle) const;
   // Throws InstabilityError for a guard code of step_kernels.hpp (or for an
   // overlap beyond opt_.max_overlap when code is kGuardOk).
-  [[noreturn]] void throw_guard(int code, int particle, Real overlap) const;
+  // opened_next: the step also opened the next one (its half kick and
+  // drift), so the particle's velocity read now is half a step later and
+  // its position a step later.
+  [[noreturn]] void throw_guard(int code, int particle, Real overlap, bool opened_next = false) const;
   void ensure_buffers();
   // Velocity Verlet in two halves: the opening kick and drift of step_
   // (returns the largest squared non-affine displacement), and the rest of

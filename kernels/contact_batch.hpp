@@ -17,7 +17,9 @@
 namespace coagflow {
 
 struct ContactBatch {
-  static constexpr int kCapacity = 32;
+  // The contacts of one PairEvaluator call (16 rows, about 45 in a
+  // contact-rich scene) fit in one flush.
+  static constexpr int kCapacity = 64;
   int count = 0;
   // Where each contact's results go.
   int a[kCapacity], k[kCapacity], kb[kCapacity], slot[kCapacity];  // a, a's entry, b's entry, a's slot

@@ -42,6 +42,10 @@ KOKKOS_INLINE_FUNCTION Real dlvo_wall_force(Real H, Real H_cap, Real R, Real A_p
 
 namespace detail {
 
+// law::reduced_radius in double whatever Real is: the set-up solves below run
+// in double (a float R* would cost the cut-off gaps their last digits).
+inline double reduced_radius_exact(double Ri, double Rj) { return Ri * Rj / (Ri + Rj); }
+
 // Root of an increasing function g with g(0+) < 0 < g(large): expand a
 // bracket geometrically from `start`, then bisect to the last representable
 // digit. Returns the gap (m).
@@ -103,7 +107,7 @@ inline double solve_h0_pair(double Ri, double Rj, double A, DoubleLayerParams dl
   if (!(gamma > 0.0)) throw std::invalid_argument("solve_h0_pair: gamma must be > 0 (use h_min for gamma = 0)");
   if (A < 0.0) throw std::invalid_argument("solve_h0_pair: Hamaker constant must be >= 0");
   if (A == 0.0) return 0.0;
-  const double Rstar = Ri * Rj / (Ri + Rj);
+  const double Rstar = detail::reduced_radius_exact(Ri, Rj);
   const double FC = double(jkr_scales(Real(gamma), Real(Rstar), Real(Estar)).FC);
   const double target = -(8.0 / 9.0) * FC - double(edl_force(Real(0), Real(Rstar), dl));
   auto g = [&](double h) { return double(vdw_pp_force(Real(h), Real(Ri), Real(Rj), Real(A))) - target; };
@@ -128,7 +132,7 @@ inline double solve_h0_wall(double R, double A_pw, double gamma_w, double Estar)
 // The neighbour cut-off must cover this gap and the JKR break distance deltaC.
 inline double dlvo_cutoff_gap_pair(double Ri, double Rj, double A, DoubleLayerParams dl,
                                    double h_ref, double threshold = 1e-6) {
-  const double Rstar = Ri * Rj / (Ri + Rj);
+  const double Rstar = detail::reduced_radius_exact(Ri, Rj);
   auto vdw = [&](double h) { return double(vdw_pp_force(Real(h), Real(Ri), Real(Rj), Real(A))); };
   auto edl = [&](double h) { return double(edl_force(Real(h), Real(Rstar), dl)); };
   auto force = [&](double h) { return vdw(h) + edl(h); };

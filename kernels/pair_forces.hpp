@@ -8,7 +8,7 @@
 //     updates the contact history in a's table and writes the pair's force
 //     and torque on a into PairResults at a's entry, and those on b at b's
 //     entry for a (NeighborList::mirror), which no other pair writes. On a CPU
-//     a thread takes 8 rows a call and runs the laws of their contacts in
+//     a thread takes 16 rows a call and runs the laws of their contacts in
 //     vector batches (kernels/contact_batch.hpp), the same law
 //     (kernels/pair_contact_law.hpp) a GPU thread runs one contact at a time.
 //  2. PairGather (called per particle, e.g. from the stepper's fused force
@@ -59,9 +59,10 @@ struct PairResults {
   VecView force;   // force on the row's particle (the partner's entry holds the negative)
   VecView torque;  // torque on the row's particle
   // kPairNoForce: beyond reach; kPairNoContact: a force without a contact;
-  // kPairBroken: as kPairNoContact, and the contact broke this step; >= 0:
-  // a contact, whose history is in slot `state` of the lower index's table
-  // (the same value in both entries).
+  // kPairBroken: as kPairNoContact, and the contact broke this step;
+  // kPairContact: a contact (its history is in the lower index's table);
+  // kPairFormed: as kPairContact, and the contact formed this step. The same
+  // value in both entries.
   IntView state;
   void ensure(int entries) {
     if (static_cast<int>(state.extent(0)) < entries) {
@@ -75,6 +76,8 @@ struct PairResults {
 inline constexpr int kPairBroken = -3;
 inline constexpr int kPairNoForce = -2;
 inline constexpr int kPairNoContact = -1;
+inline constexpr int kPairContact = 0;  // and every state above: a contact
+inline constexpr int kPairFormed = 1;
 
 struct PairForceStats {
   Real max_overlap_ratio = 0;  // max overlap / min radius over pairs
@@ -116,12 +119,15 @@ struct PairEvaluator {
   static constexpr int kBlock = 16;
 #endif
 
-  // Rows whose contacts share batches: eight a call on a CPU, one on a GPU
-  // (a thread each). Chosen by the build's memory space (kParticleBlock),
+  // Rows whose contacts share batches: 16 a call on a CPU, one on a GPU
+  // (a thread each). Sixteen rows of a contact-rich scene (about 45
+  // contacts) share a flush's fixed costs where eight did, and the next
+  // call's histories are prefetched a call further ahead: 3-5 % of a
+  // cubic-block step (perf/RESULTS.md §0, tenth session). Chosen by the build's memory space,
   // not by __CUDA_ARCH__: call_count() runs on the host and operator() on
   // the device, and the two must agree on it (with __CUDA_ARCH__ the host
   // pass counted calls of eight rows and the device pass ran one row a call).
-  static constexpr int kRowsPerCall = kParticleBlock;
+  static constexpr int kRowsPerCall = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 16 : 1;
   bool batch_contacts = true;  // host: the full model's contacts in vector batches (tests turn it off)
 
   // Calls for the whole evaluator list: operator()(call) takes its rows
@@ -133,6 +139,7 @@ struct PairEvaluator {
 #if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
     for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), nullptr, ov_max, ovf);
 #else
+    for (int e = e1; e < math::min(e1 + kRowsPerCall, evaluator_count); ++e) prefetch_history(evaluators(e));
     ContactBatch batch;
     // Only in double: GCC 12 does not vectorize the float law (the mixed and
     // float builds run it one contact at a time, which is then faster).
@@ -142,6 +149,14 @@ struct PairEvaluator {
 #endif
   }
 
+#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+  void prefetch_history(int a) const {
+    const char* s = reinterpret_cast<const char*>(&cs.slide(a, 0, 0));
+    const char* r = reinterpret_cast<const char*>(&cs.roll(a, 0, 0));
+    for (int l = 0; l < 3; ++l) { __builtin_prefetch(s + 64 * l); __builtin_prefetch(r + 64 * l); }
+    __builtin_prefetch(&cs.twist(a, 0));
+  }
+#endif
   // The whole model is on (JKR, damping, sliding, twisting, rolling): contacts
   // can take law::pair_contact_load<true>, which vectorizes.
   KOKKOS_INLINE_FUNCTION bool full_model() const {
@@ -254,7 +269,8 @@ struct PairEvaluator {
       cs.reset_slot(a, slot, -1);
       slot = -1;
     }
-    out.state(k) = out.state(kb) = contact ? slot : (had_contact ? kPairBroken : kPairNoContact);
+    out.state(k) = out.state(kb) =
+        contact ? (had_contact ? kPairContact : kPairFormed) : (had_contact ? kPairBroken : kPairNoContact);
 
     law::PairLubricationTerms lt;
     if (lub_on && h < lub.eps_out * Rmin) {
@@ -361,16 +377,16 @@ struct PairGather {
     Sum s;
     for (int k = offsets(i); k < offsets(i + 1); ++k) {
       const int state = res.state(k);
-      if (state >= 0 || state == kPairBroken) {
+      // Both tables hold a pair's contact together: only a contact that
+      // formed or broke this step changes i's slots (for a partner below i).
+      if (state == kPairFormed || state == kPairBroken) {
         const int j = nbr(k);
-        // Both tables hold a pair's contact together, so i has a slot for a
-        // partner j below it only if j had one at the start of the step.
         if (j < i) keep_slot(i, j, state, s);
       }
       if (state == kPairNoForce) continue;
       s.any = true;
       s.force += load3(res.force, k);
-      if (state >= 0 || torques_without_contact) s.torque += load3(res.torque, k);
+      if (state >= kPairContact || torques_without_contact) s.torque += load3(res.torque, k);
       if (links_on) s.link_coefficients += links.coefficient(k);
     }
     return s;
@@ -389,7 +405,7 @@ struct PairGather {
   // A contact with j < i: a new one takes a slot in i's table too, a broken
   // one frees it.
   KOKKOS_FORCEINLINE_FUNCTION void keep_slot(int i, int j, int state, Sum& s) const {
-    if (state >= 0) {
+    if (state == kPairFormed) {
       if (cs.find(i, j) < 0) {
         const int own = cs.find(i, -1);
         if (own < 0) {
@@ -428,13 +444,13 @@ inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C
 
 // Pass 1 over the particles with a partner above them. Rows differ in work
 // (contacts cost several times a pair out of reach), so threads take chunks
-// of 16 calls, from their home shares first (core/home_shares.hpp). The
+// of 8 calls (128 rows), from their home shares first (core/home_shares.hpp). The
 // reductions are maxima, the same in any order, and each call writes only
 // its own pairs' entries.
 inline PairForceStats evaluate_pairs(const PairEvaluator& e) {
   Real max_ov = 0;
   int overflow = 0;
-  parallel_reduce_on_home_shares("coagflow::pair_forces", e.call_count(), 16, e, Kokkos::Max<Real>(max_ov),
+  parallel_reduce_on_home_shares("coagflow::pair_forces", e.call_count(), 8, e, Kokkos::Max<Real>(max_ov),
                                  Kokkos::Max<int>(overflow));
   PairForceStats stats;
   stats.max_overlap_ratio = math::max(max_ov, Real(0));

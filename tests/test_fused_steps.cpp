@@ -259,8 +259,15 @@ TEST(FusedSteps, TheGuardStopsVectorLanesAtTheSameParticle) {
     if (fusedrun) EXPECT_EQ(blocks, 0) << "the guard stops the first fused step";
   }
   // The same particle, code and step; the fused run reports the state it
-  // stored, which is the next step's opening kick and drift further on.
+  // stored, which is the next step's opening kick and drift further on, and
+  // says so.
   EXPECT_NE(message[0].find("particle 5 moves faster than the guard"), std::string::npos) << message[0];
-  const auto what_and_when = [](const std::string& m) { return m.substr(0, m.find(" (y = ")) + m.substr(m.find(" at step")); };
+  const std::string later = " (after the next step's half kick and drift: y = ";
+  EXPECT_EQ(message[0].find(later), std::string::npos) << message[0];
+  ASSERT_NE(message[1].find(later), std::string::npos) << message[1];
+  const auto what_and_when = [&](const std::string& m) {
+    const size_t state = std::min(m.find(" (y = "), m.find(later));
+    return m.substr(0, state) + m.substr(m.find(" at step"));
+  };
   EXPECT_EQ(what_and_when(message[1]), what_and_when(message[0]));
 }
