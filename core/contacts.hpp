@@ -2,14 +2,20 @@
 // Contact state, keyed by the pair (partner id), never by a neighbour-list
 // slot, so it survives neighbour-list rebuilds (LAMMPS lost JKR contacts at
 // rebuilds). Each particle owns kMaxContacts slots. A pair (i, j) has one
-// slot in i's table and one in j's, taken and freed together. Its history
-// (springs, in the pair's canonical orientation: seen from the lower index)
-// lives in the lower index's slot, which the pair loop reads and updates;
-// the higher index's slot holds a copy that mirror_contact_histories()
-// refreshes for those who read whole tables (sorting, checkpoints, tests).
-// Keeping the copy current every step cost 13–16 % of a contact-rich step
-// (perf/RESULTS.md §0, seventh session). A thread writes only the slots of
-// its own particle, so no atomics are needed.
+// slot in i's table and one in j's, taken and freed together: the tables
+// decide which contacts exist. A pair's history (springs, in the pair's
+// canonical orientation: seen from the lower index) belongs in the lower
+// index's slot; the higher index's slot holds a copy. Two working copies
+// make the pair loop cheaper, and mirror_contact_histories() makes every
+// slot whole again for those who read whole tables (sorting, checkpoints,
+// tests):
+//  - the higher index's copy is only refreshed there (keeping it current
+//    every step cost 13-16 % of a contact-rich step: perf/RESULTS.md §0,
+//    seventh session);
+//  - the contacts that existed at the last neighbour build keep their
+//    history in ContactRecords, in the order of the list's entries, and
+//    their lower index's slot is refreshed there too.
+// A thread writes only the slots of its own particle, so no atomics are needed.
 #include <stdexcept>
 
 #include "core/types.hpp"
@@ -22,6 +28,23 @@
 namespace coagflow {
 
 inline constexpr int kMaxContacts = 16;  // kissing number is 12 for equal spheres
+inline constexpr int kHistoryValues = 7;  // slide (3), roll (3), twist
+
+// The histories of the contacts that existed at the last build of one
+// neighbour list, one record per contact in the order of the lower index's
+// entries, so that the pair loop reads and writes them as one stream. The
+// table slots they stand for lie scattered over seven cache lines per
+// particle, whose loads were a fifth of the pair loop in a contact-rich
+// scene (perf/RESULTS.md §0, tenth session). A contact that forms after the
+// build keeps its history in its table slot until the next build.
+// Empty views: no records (none loaded, or discarded).
+struct ContactRecords {
+  Kokkos::View<int*, MemSpace> offsets, neighbors;  // the list's rows, as at the load
+  IntView of_entry;   // per list entry: its contact's record, or -1 (none, or the contact is newer)
+  Real2View springs;  // records x kHistoryValues, canonical orientation
+
+  bool loaded() const { return of_entry.extent(0) > 0; }
+};
 
 struct ContactStore {
   int n = 0;
@@ -35,6 +58,7 @@ struct ContactStore {
   VecView wall_roll;
   RealView wall_twist;
   IntView overflow;   // set to 1 if a particle ran out of slots
+  ContactRecords records;
 
   ContactStore() = default;
   explicit ContactStore(int n_) : n(n_) {
@@ -123,8 +147,85 @@ struct ContactStore {
 #endif
 };
 
+// Copies each record's history into its contact's slot in the lower index's
+// table (its partner is above it in the row the record was loaded from).
+inline void write_back_contact_records(const ContactStore& C) {
+  if (!C.records.loaded()) return;
+  const ContactStore cs = C;
+  const ContactRecords rec = C.records;
+  Kokkos::parallel_for(
+      "coagflow::write_back_contact_records", Kokkos::RangePolicy<ExecSpace>(0, cs.n), KOKKOS_LAMBDA(int a) {
+        for (int k = rec.offsets(a); k < rec.offsets(a + 1); ++k) {
+          const int r = rec.of_entry(k);
+          if (r < 0) continue;
+          const int s = cs.find(a, rec.neighbors(k));
+          if (s < 0) continue;  // freed by a broken contact, which also drops its record
+          for (int c = 0; c < 3; ++c) {
+            cs.slide(a, s, c) = rec.springs(r, c);
+            cs.roll(a, s, c) = rec.springs(r, 3 + c);
+          }
+          cs.twist(a, s) = rec.springs(r, 6);
+        }
+      });
+}
+
+// Records for the contacts of a neighbour list (rows `offsets`, partners
+// `neighbors`), from the tables: call after write_back_contact_records (or
+// with tables that no records stand for). Reuses the last load's views
+// where they are large enough.
+inline void load_contact_records(ContactStore& C, const Kokkos::View<int*, MemSpace>& offsets,
+                                 const Kokkos::View<int*, MemSpace>& neighbors) {
+  const int n = C.n;
+  const int entries = static_cast<int>(neighbors.extent(0));
+  ContactRecords rec = C.records;
+  rec.offsets = offsets;
+  rec.neighbors = neighbors;
+  if (static_cast<int>(rec.of_entry.extent(0)) < entries || entries == 0)
+    rec.of_entry = IntView(Kokkos::view_alloc(Kokkos::WithoutInitializing, "coagflow::contact_record_of_entry"),
+                           entries > 0 ? entries : 1);
+  const ContactStore cs = C;
+  IntView first(Kokkos::view_alloc(Kokkos::WithoutInitializing, "coagflow::contact_record_first"), n);
+  int total = 0;
+  Kokkos::parallel_scan(
+      "coagflow::count_contact_records", Kokkos::RangePolicy<ExecSpace>(0, n),
+      KOKKOS_LAMBDA(int a, int& sum, bool final) {
+        if (final) first(a) = sum;
+        for (int k = offsets(a); k < offsets(a + 1); ++k) {
+          const int b = neighbors(k);
+          if (b > a && cs.find(a, b) >= 0) ++sum;
+        }
+      },
+      total);
+  if (static_cast<int>(rec.springs.extent(0)) < total || rec.springs.extent(0) == 0)
+    rec.springs = Real2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "coagflow::contact_records"),
+                            total > 0 ? total : 1, kHistoryValues);
+  const ContactRecords out = rec;
+  Kokkos::parallel_for(
+      "coagflow::load_contact_records", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int a) {
+        int r = first(a);
+        for (int k = offsets(a); k < offsets(a + 1); ++k) {
+          const int b = neighbors(k);
+          const int s = b > a ? cs.find(a, b) : -1;
+          out.of_entry(k) = s >= 0 ? r : -1;
+          if (s < 0) continue;
+          for (int c = 0; c < 3; ++c) {
+            out.springs(r, c) = cs.slide(a, s, c);
+            out.springs(r, 3 + c) = cs.roll(a, s, c);
+          }
+          out.springs(r, 6) = cs.twist(a, s);
+          ++r;
+        }
+      });
+  C.records = rec;
+}
+
+// Forgets the records without writing them back: for whoever rewrites the
+// tables (sorting, a restart), after which the records would be stale.
+inline void discard_contact_records(ContactStore& C) { C.records = ContactRecords{}; }
+
 // Makes both slots of every pair hold its history (ContactStore's comment).
 inline void mirror_contact_histories(const ContactStore& C) {
+  write_back_contact_records(C);
   const ContactStore cs = C;
   Kokkos::parallel_for(
       "coagflow::mirror_contact_histories", Kokkos::RangePolicy<ExecSpace>(0, cs.n),

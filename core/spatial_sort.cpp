@@ -193,6 +193,8 @@ void apply_permutation(Particles& P, ContactStore& C, const IntView& new_to_old)
   permute_rows(C.wall_contact, new_to_old);
   for (const VecView& v : {C.wall_slide, C.wall_roll}) permute_rows(v, new_to_old);
   permute_rows(C.wall_twist, new_to_old);
+  // The records (written back by the mirror above) index the old order.
+  discard_contact_records(C);
 }
 
 }  // namespace coagflow

@@ -27,6 +27,7 @@ TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams&
     throw std::invalid_argument("the box (" + std::to_string(ip.box) + " m) is smaller than twice the neighbour reach (" +
                                 std::to_string(cutoff + opt.skin) + " m): use more particles or a larger scene.box");
   nl_.build(P_);
+  load_contact_records(C_, nl_.offsets, nl_.neighbors);
   ensure_buffers();
   wall_lub_.ensure(P.n);
   refresh_inverse_masses();
@@ -66,8 +67,14 @@ void TimeStepper::ensure_buffers() {
   pair_results_.ensure(entries);
 }
 
-void TimeStepper::rebuild_neighbors() {
+void TimeStepper::relist() {
+  write_back_contact_records(C_);  // the records index the old list's entries
   nl_.build(P_);
+  load_contact_records(C_, nl_.offsets, nl_.neighbors);
+}
+
+void TimeStepper::rebuild_neighbors() {
+  relist();
   build_step_ = step_;
   ensure_buffers();
   refresh_inverse_masses();
@@ -147,7 +154,7 @@ void TimeStepper::throw_rate_guard(Real rate, int particle) const {
 StepStats TimeStepper::step(const FlowAtParticles& flow) {
   const bool rebuild = opt_.rebuild_every > 0 ? (step_ % opt_.rebuild_every == 0) : moved_;
   if (rebuild && step_ > 0) {
-    nl_.build(P_);
+    relist();
     build_step_ = step_;
     ensure_buffers();
   }
@@ -222,7 +229,7 @@ Real TimeStepper::close_explicit_step(const FlowAtParticles& flow, Real max_nona
   // (A fixed rebuild period is served at the start of step().)
   if (opt_.rebuild_every == 0 &&
       !nl_.list_valid(math::sqrt(max_nonaffine2), ip_.shear_rate, (step_ + 1 - build_step_) * dt)) {
-    nl_.build(P_);
+    relist();
     build_step_ = step_ + 1;  // built at the positions of t + dt
     ensure_buffers();
   }

@@ -100,7 +100,8 @@ class TimeStepper {
   NeighborList& neighbors() { return nl_; }
   const StepperOptions& options() const { return opt_; }
   // Call after moving, reordering or changing the masses of particles from
-  // outside the stepper (it caches 1/m and 1/I).
+  // outside the stepper (it caches 1/m and 1/I). Whoever rewrote the contact
+  // tables must have discarded their records first (discard_contact_records).
   void rebuild_neighbors();
 
   // A constant external force per particle (N, n x 3), added every step to
@@ -125,6 +126,9 @@ class TimeStepper {
   void throw_rate_guard(Real rate, int particle) const;
   // Throws InstabilityError for a guard code of step_kernels.hpp (or for an
   // overlap beyond opt_.max_overlap when code is kGuardOk).
+  // A new neighbour list, with the contact records moved over to it
+  // (core/contacts.hpp: ContactRecords).
+  void relist();
   // opened_next: the step also opened the next one (its half kick and
   // drift), so the particle's velocity read now is half a step later and
   // its position a step later.

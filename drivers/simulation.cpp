@@ -517,6 +517,7 @@ void Simulation::restore_checkpoint() {
       throw std::runtime_error(opt_.run_dir + "/checkpoint.h5: particles/id has the wrong size");
     for (size_t i = 0; i < id.size(); ++i) id(i) = it != d.int_arrays.end() ? static_cast<int>(it->second[i]) : int(i);
     Kokkos::deep_copy(P_.id, id);
+    discard_contact_records(C_);  // the tables are rewritten; rebuild_neighbors() below loads new records
     auto h = Kokkos::create_mirror_view(C_.partner);
     const auto& src = d.int_arrays.at("contacts/partner");
     for (size_t i = 0; i < h.size(); ++i) h.data()[i] = static_cast<int>(src[i]);

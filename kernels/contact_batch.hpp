@@ -22,7 +22,8 @@ struct ContactBatch {
   static constexpr int kCapacity = 64;
   int count = 0;
   // Where each contact's results go.
-  int a[kCapacity], k[kCapacity], kb[kCapacity], slot[kCapacity];  // a, a's entry, b's entry, a's slot
+  int a[kCapacity], k[kCapacity], kb[kCapacity], slot[kCapacity], record[kCapacity];  // a, a's entry, b's entry,
+                                                                                    // a's slot, the record
   // The law's inputs (and, for the springs, its outputs).
   Real nx[kCapacity], ny[kCapacity], nz[kCapacity], overlap[kCapacity], Ra[kCapacity], Rb[kCapacity];
   Real ma[kCapacity], mb[kCapacity];
@@ -33,7 +34,7 @@ struct ContactBatch {
   // The law's outputs.
   Real force[3][kCapacity], torque_a[3][kCapacity], torque_b[3][kCapacity];
 
-  void add(int a_, int k_, int kb_, int slot_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_, Real ma_, Real mb_,
+  void add(int a_, int k_, int kb_, int slot_, int record_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_, Real ma_, Real mb_,
            const Vec3& va_, const Vec3& vb_, const Vec3& oma_, const Vec3& omb_, const law::JkrScales& js,
            const law::PairSprings& old, const law::PairLubricationTerms& lt) {
     const int c = count++;
@@ -41,6 +42,7 @@ struct ContactBatch {
     k[c] = k_;
     kb[c] = kb_;
     slot[c] = slot_;
+    record[c] = record_;
     nx[c] = n.x; ny[c] = n.y; nz[c] = n.z;
     overlap[c] = overlap_;
     Ra[c] = Ra_; Rb[c] = Rb_;

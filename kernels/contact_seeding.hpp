@@ -12,7 +12,7 @@
 namespace coagflow {
 
 // Returns the number of bonds formed.
-inline int seed_contacts(const Particles& P, const NeighborList& nl, const ContactStore& C, const InteractionParams& ip) {
+inline int seed_contacts(const Particles& P, const NeighborList& nl, ContactStore& C, const InteractionParams& ip) {
   auto x = P.x;
   auto R = P.radius;
   auto offsets = nl.offsets;
@@ -41,6 +41,11 @@ inline int seed_contacts(const Particles& P, const NeighborList& nl, const Conta
         }
       },
       bonds);
+  // The new bonds' histories go to records too, if the list has them.
+  if (C.records.loaded() && C.records.neighbors.data() == nl.neighbors.data()) {
+    write_back_contact_records(C);
+    load_contact_records(C, nl.offsets, nl.neighbors);
+  }
   return bonds;
 }
 

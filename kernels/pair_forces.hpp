@@ -129,6 +129,7 @@ struct PairEvaluator {
   // pass counted calls of eight rows and the device pass ran one row a call).
   static constexpr int kRowsPerCall = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 16 : 1;
   bool batch_contacts = true;  // host: the full model's contacts in vector batches (tests turn it off)
+  bool use_records = false;     // cs.records were loaded for this list (make_pair_evaluator)
 
   // Calls for the whole evaluator list: operator()(call) takes its rows
   // kRowsPerCall * call, ... (the rows of particles with a partner above).
@@ -139,7 +140,6 @@ struct PairEvaluator {
 #if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
     for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), nullptr, ov_max, ovf);
 #else
-    for (int e = e1; e < math::min(e1 + kRowsPerCall, evaluator_count); ++e) prefetch_history(evaluators(e));
     ContactBatch batch;
     // Only in double: GCC 12 does not vectorize the float law (the mixed and
     // float builds run it one contact at a time, which is then faster).
@@ -149,14 +149,6 @@ struct PairEvaluator {
 #endif
   }
 
-#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
-  void prefetch_history(int a) const {
-    const char* s = reinterpret_cast<const char*>(&cs.slide(a, 0, 0));
-    const char* r = reinterpret_cast<const char*>(&cs.roll(a, 0, 0));
-    for (int l = 0; l < 3; ++l) { __builtin_prefetch(s + 64 * l); __builtin_prefetch(r + 64 * l); }
-    __builtin_prefetch(&cs.twist(a, 0));
-  }
-#endif
   // The whole model is on (JKR, damping, sliding, twisting, rolling): contacts
   // can take law::pair_contact_load<true>, which vectorizes.
   KOKKOS_INLINE_FUNCTION bool full_model() const {
@@ -231,12 +223,17 @@ struct PairEvaluator {
     const Real u = g.u;
     const Real Ra = R(a), Rb = R(b);
     const Real h = u - Ra - Rb;
-    int slot = a_has_contacts ? cs.find(a, b) : -1;
-    const bool had_contact = slot >= 0;
+    // A contact's history is in its record if the contact existed at the
+    // list's build, else in a's slot (ContactRecords). A record stands for a
+    // contact of the tables, so a's slot is only looked up without one, or
+    // to free it when the contact breaks.
+    int record = a_has_contacts && use_records ? cs.records.of_entry(k) : -1;
+    int slot = record < 0 && a_has_contacts ? cs.find(a, b) : -1;
+    const bool had_contact = record >= 0 || slot >= 0;
     const int kb = mirror(k);  // b's entry for a
     // Without lubrication the links stay zero from their allocation: no store.
     if (lub_on) links.coefficient(k) = links.coefficient(kb) = 0;
-    if (slot < 0 && h > reach_gap) {
+    if (!had_contact && h > reach_gap) {
       out.state(k) = out.state(kb) = kPairNoForce;
       return;
     }
@@ -250,14 +247,14 @@ struct PairEvaluator {
     // -deltaC), or Hertz contact while overlapping without adhesion.
     law::JkrScales js{0, 0, 0};
     if (pp.adhesive) js = pp.jkr_scales_for(law::reduced_radius(Ra, Rb));
-    bool contact = slot >= 0;
+    bool contact = had_contact;
     if (pp.adhesive) {
       if (!contact && overlap >= 0) contact = true;
       else if (contact && overlap < -js.deltaC) contact = false;
     } else {
       contact = overlap > 0;
     }
-    if (contact && slot < 0) {  // new contact: take a free slot, springs start at zero
+    if (contact && !had_contact) {  // new contact: take a free slot, springs start at zero
       slot = cs.find(a, -1);
       if (slot < 0) {
         ovf = 1;
@@ -265,8 +262,12 @@ struct PairEvaluator {
       } else {
         cs.reset_slot(a, slot, b);
       }
-    } else if (!contact && slot >= 0) {  // broken: clear the history
-      cs.reset_slot(a, slot, -1);
+    } else if (!contact && had_contact) {  // broken: clear the history
+      if (record >= 0) {
+        slot = cs.find(a, b);
+        cs.records.of_entry(k) = record = -1;  // a contact formed again starts in a slot
+      }
+      if (slot >= 0) cs.reset_slot(a, slot, -1);
       slot = -1;
     }
     out.state(k) = out.state(kb) =
@@ -287,12 +288,11 @@ struct PairEvaluator {
     }
 
     if (contact) {
-      const law::PairSprings old{Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)),
-                                 Vec3(cs.roll(a, slot, 0), cs.roll(a, slot, 1), cs.roll(a, slot, 2)), cs.twist(a, slot)};
+      const law::PairSprings old = springs(a, slot, record);
 #if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
       if (batch) {  // the root and the law run in the batch's vector loop (flush)
         if (batch->count == ContactBatch::kCapacity) flush(*batch);
-        batch->add(a, k, kb, slot, n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, js, old, lt);
+        batch->add(a, k, kb, slot, record, n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, js, old, lt);
         return;
       }
 #endif
@@ -302,7 +302,7 @@ struct PairEvaluator {
                                                       lt, pp, js, dt_history)
                        : law::pair_contact_load<false>(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old,
                                                        lt, pp, js, dt_history);
-      store_contact(a, k, kb, slot, L);
+      store_contact(a, k, kb, slot, record, L);
       return;
     }
 
@@ -329,13 +329,33 @@ struct PairEvaluator {
     }
   }
 
-  // A contact's results at a's entry k and b's entry kb, its springs in a's slot.
-  KOKKOS_FORCEINLINE_FUNCTION void store_contact(int a, int k, int kb, int slot,
+  // A contact's springs: its record (record >= 0) or a's slot.
+  KOKKOS_FORCEINLINE_FUNCTION law::PairSprings springs(int a, int slot, int record) const {
+    if (record >= 0) {
+      const Real* h = &cs.records.springs(record, 0);
+      return law::PairSprings{Vec3(h[0], h[1], h[2]), Vec3(h[3], h[4], h[5]), h[6]};
+    }
+    return law::PairSprings{Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)),
+                            Vec3(cs.roll(a, slot, 0), cs.roll(a, slot, 1), cs.roll(a, slot, 2)), cs.twist(a, slot)};
+  }
+
+  // A contact's results at a's entry k and b's entry kb, its springs in its
+  // record or a's slot.
+  KOKKOS_FORCEINLINE_FUNCTION void store_contact(int a, int k, int kb, int slot, int record,
                                                  const law::PairContactLoad& L) const {
     store3(out.force, k, L.force_a);
     store3(out.torque, k, L.torque_a);
     store3(out.force, kb, -L.force_a);
     store3(out.torque, kb, L.torque_b);
+    if (record >= 0) {
+      Real* h = &cs.records.springs(record, 0);
+      for (int c = 0; c < 3; ++c) {
+        h[c] = L.springs.slide[c];
+        h[3 + c] = L.springs.roll[c];
+      }
+      h[6] = L.springs.twist;
+      return;
+    }
     for (int c = 0; c < 3; ++c) {
       cs.slide(a, slot, c) = L.springs.slide[c];
       cs.roll(a, slot, c) = L.springs.roll[c];
@@ -349,7 +369,7 @@ struct PairEvaluator {
     const int lanes = B.padded_count();
     COAGFLOW_SIMD_LOOP
     for (int c = 0; c < lanes; ++c) B.solve(c, pp, dt_history);
-    for (int c = 0; c < B.count; ++c) store_contact(B.a[c], B.k[c], B.kb[c], B.slot[c], B.result(c));
+    for (int c = 0; c < B.count; ++c) store_contact(B.a[c], B.k[c], B.kb[c], B.slot[c], B.record[c], B.result(c));
     B.count = 0;
   }
 #endif
@@ -434,6 +454,10 @@ inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList&
   e.implicit_lubrication = implicit_lubrication;
   e.reach_gap = ip.pair_reach_gap; e.dt_history = dt_history;
   e.cs = C; e.links = links; e.out = res;
+  // Records index the entries of the list they were loaded for; with
+  // another list (tests, benchmarks) the slots hold every history.
+  e.use_records = C.records.loaded() && C.records.neighbors.data() == nl.neighbors.data() &&
+                  C.records.offsets.data() == nl.offsets.data();
   return e;
 }
 inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C, const InteractionParams& ip,

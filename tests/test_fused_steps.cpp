@@ -58,6 +58,7 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 std::vector<double> contact_springs(const TestSystem& s) {
+  mirror_contact_histories(s.C);  // every slot whole (the records' and the higher index's copies)
   std::vector<double> out = TestSystem::copy(s.C.slide);
   for (double r : TestSystem::copy(s.C.roll)) out.push_back(r);
   for (double t : TestSystem::copy(s.C.twist)) out.push_back(t);
