@@ -27,7 +27,7 @@ TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams&
     throw std::invalid_argument("the box (" + std::to_string(ip.box) + " m) is smaller than twice the neighbour reach (" +
                                 std::to_string(cutoff + opt.skin) + " m): use more particles or a larger scene.box");
   nl_.build(P_);
-  load_contact_records(C_, nl_.offsets, nl_.neighbors);
+  if (opt_.contact_records) load_contact_records(C_, nl_.offsets, nl_.neighbors);
   ensure_buffers();
   wall_lub_.ensure(P.n);
   refresh_inverse_masses();
@@ -70,7 +70,7 @@ void TimeStepper::ensure_buffers() {
 void TimeStepper::relist() {
   write_back_contact_records(C_);  // the records index the old list's entries
   nl_.build(P_);
-  load_contact_records(C_, nl_.offsets, nl_.neighbors);
+  if (opt_.contact_records) load_contact_records(C_, nl_.offsets, nl_.neighbors);
 }
 
 void TimeStepper::rebuild_neighbors() {

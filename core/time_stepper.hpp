@@ -48,6 +48,10 @@ struct StepperOptions {
   // in vector lanes in fused explicit steps (ForceAssembly::quiet_block),
   // with the same bits as one at a time. Off only in tests, to compare.
   bool vector_lanes = true;
+  // The histories of the contacts that existed at the last neighbour build
+  // kept in entry order (ContactRecords), with the same bits as in the table
+  // slots only. Off only in tests, to compare.
+  bool contact_records = true;
 };
 
 struct StepStats {

@@ -18,40 +18,9 @@
 using namespace coagflow;
 using coagflow::testing::make_system;
 using coagflow::testing::TestSystem;
+using coagflow::testing::sheared_adhesive_suspension;
 
 namespace {
-
-// An adhesive, uncharged suspension in fast shear with random velocities of
-// ~5 m/s at a small explicit step, without lubrication (which would keep the
-// spheres apart at these speeds): contacts form within a few hundred steps
-// and the list is rebuilt several times.
-std::unique_ptr<TestSystem> sheared_suspension(Integrator integ) {
-  Scene sc;
-  sc.particles.radius = 50e-9;
-  sc.particles.surface_energy = 1e-3;
-  sc.scene.volume_fraction = 0.2;
-  sc.flow.shear_rate = 2e6;
-  sc.walls.lower = "adhesive";
-  sc.walls.surface_energy = 1e-3;
-  sc.particles.surface_potential = 0;
-  sc.lubrication.enabled = false;
-  const int n = 80;
-  const double R = sc.particles.radius;
-  const double L = std::cbrt(n * 4.0 / 3.0 * kPi * R * R * R / sc.scene.volume_fraction);
-  PlacementRequest req;
-  req.n = n, req.L = L, req.radius = R, req.min_gap = 0.02 * R, req.seed = 11;
-  const HostConfiguration conf = random_placement(req);
-  std::mt19937 rng(3);
-  std::normal_distribution<double> jiggle(0.0, 5.0);
-  std::vector<double> v(conf.x.size(), 0.0);
-  for (int i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) v[3 * i + d] = jiggle(rng) + (d == 0 ? sc.flow.shear_rate * conf.x[3 * i + 1] : 0.0);
-  StepperOptions o;
-  o.integrator = integ;
-  o.dt = 1e-11;
-  o.speed_limit = 100 * sc.flow.shear_rate * L;
-  return make_system(sc, conf.x, v, {}, {}, L, o);
-}
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
@@ -68,8 +37,8 @@ std::vector<double> contact_springs(const TestSystem& s) {
 }  // namespace
 
 TEST(FusedSteps, AdvanceMatchesSingleStepsToTheBit) {
-  auto single = sheared_suspension(Integrator::Explicit);
-  auto fused = sheared_suspension(Integrator::Explicit);
+  auto single = sheared_adhesive_suspension(Integrator::Explicit);
+  auto fused = sheared_adhesive_suspension(Integrator::Explicit);
   std::vector<double> upper_single, upper_fused;
   const int total = 3000;
   int contacts = 0;  // the most seen at once
@@ -186,8 +155,8 @@ TEST(FusedSteps, VectorLanesMatchOneParticleAtATime) {
 }
 
 TEST(FusedSteps, ImplicitAdvanceIsSingleSteps) {
-  auto single = sheared_suspension(Integrator::Implicit);
-  auto batched = sheared_suspension(Integrator::Implicit);
+  auto single = sheared_adhesive_suspension(Integrator::Implicit);
+  auto batched = sheared_adhesive_suspension(Integrator::Implicit);
   single->run(120);
   int calls = 0;
   batched->stepper->advance(120, batched->flow, [&](const StepStats&) { ++calls; });

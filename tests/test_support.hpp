@@ -1,11 +1,14 @@
 #pragma once
 // Small systems for integration tests: particles at given positions with
 // given velocities, the scene's interaction laws, and a TimeStepper.
+#include <cmath>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "core/contacts.hpp"
 #include "core/particles.hpp"
+#include "core/placement.hpp"
 #include "core/scene.hpp"
 #include "core/scene_io.hpp"
 #include "core/time_stepper.hpp"
@@ -100,6 +103,39 @@ inline std::unique_ptr<TestSystem> make_system(const Scene& scene_in, const std:
   sys->flow.prescribed = true;
   sys->flow.shear_rate = scene_in.flow.shear_rate;
   return sys;
+}
+
+// An adhesive, uncharged suspension in fast shear with random velocities of
+// ~5 m/s at a small explicit step, without lubrication (which would keep the
+// spheres apart at these speeds): contacts form within a few hundred steps
+// and the list is rebuilt several times.
+inline std::unique_ptr<TestSystem> sheared_adhesive_suspension(Integrator integ, bool contact_records = true) {
+  Scene sc;
+  sc.particles.radius = 50e-9;
+  sc.particles.surface_energy = 1e-3;
+  sc.scene.volume_fraction = 0.2;
+  sc.flow.shear_rate = 2e6;
+  sc.walls.lower = "adhesive";
+  sc.walls.surface_energy = 1e-3;
+  sc.particles.surface_potential = 0;
+  sc.lubrication.enabled = false;
+  const int n = 80;
+  const double R = sc.particles.radius;
+  const double L = std::cbrt(n * 4.0 / 3.0 * kPi * R * R * R / sc.scene.volume_fraction);
+  PlacementRequest req;
+  req.n = n, req.L = L, req.radius = R, req.min_gap = 0.02 * R, req.seed = 11;
+  const HostConfiguration conf = random_placement(req);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> jiggle(0.0, 5.0);
+  std::vector<double> v(conf.x.size(), 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) v[3 * i + d] = jiggle(rng) + (d == 0 ? sc.flow.shear_rate * conf.x[3 * i + 1] : 0.0);
+  StepperOptions o;
+  o.integrator = integ;
+  o.contact_records = contact_records;
+  o.dt = 1e-11;
+  o.speed_limit = 100 * sc.flow.shear_rate * L;
+  return make_system(sc, conf.x, v, {}, {}, L, o);
 }
 
 }  // namespace coagflow::testing
