@@ -103,11 +103,14 @@ struct PairEvaluator {
   PairResults out;
 
   // Geometry of one entry, computed ahead of its laws (see operator()).
+  // Plain values, no Vec3: its zeroing default constructor cleared every
+  // row's whole block of them, about 6 % of a contact-rich pair pass.
   struct Geometry {
-    Vec3 d;     // from a to b (minimum image)
-    Real u;     // |d|
-    Real root;  // JKR root sqrt(a/a0) of the entry's overlap, used if it is
-                // in contact; < 0: not taken (evaluate takes it if needed)
+    Real dx, dy, dz;  // d, from a to b (minimum image)
+    Real u;           // |d|
+    Real root;        // JKR root sqrt(a/a0) of the entry's overlap, used if it is
+                      // in contact; < 0: not taken (evaluate takes it if needed)
+    KOKKOS_FORCEINLINE_FUNCTION Vec3 d() const { return Vec3(dx, dy, dz); }
   };
   // Entries per block: on a CPU the geometry and JKR roots of a block are
   // computed first, the roots in one vector loop, which also overlaps their
@@ -205,8 +208,8 @@ struct PairEvaluator {
   // if a contact forms.
   KOKKOS_FORCEINLINE_FUNCTION Geometry geometry(int a, int b) const {
     Geometry g;
-    box.delta(x, a, b, g.d.x, g.d.y, g.d.z);
-    g.u = norm(g.d);
+    box.delta(x, a, b, g.dx, g.dy, g.dz);
+    g.u = norm(g.d());
     g.root = -1;
     return g;
   }
@@ -219,7 +222,7 @@ struct PairEvaluator {
 
   KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, const Geometry& g, bool a_has_contacts,
                                             ContactBatch* batch, Real& ov_max, int& ovf) const {
-    const Vec3 d = g.d;
+    const Vec3 d = g.d();
     const Real u = g.u;
     const Real Ra = R(a), Rb = R(b);
     const Real h = u - Ra - Rb;
