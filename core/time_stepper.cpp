@@ -264,8 +264,8 @@ void TimeStepper::throw_guard(int code, int particle, Real overlap, bool opened_
       msg << " moves faster than the guard's limit of " << opt_.speed_limit << " m/s (kinetic energy blow-up)";
     // A fused explicit step has already given the particle the next step's
     // half kick and drift when the guard's verdict reaches the host.
-    msg << " (" << (opened_next ? "after the next step's half kick and drift: " : "") << "y = " << hx(1) << " m of L = " << ip_.box
-        << " m, v = (" << hv(0) << ", " << hv(1) << ", " << hv(2) << ") m/s)";
+    msg << " (" << (opened_next ? "after the next step's half kick and drift: " : "") << "y = " << hx(1)
+        << " m of L = " << ip_.box << " m, v = (" << hv(0) << ", " << hv(1) << ", " << hv(2) << ") m/s)";
   } else {
     msg << "unstable run: an overlap reached " << overlap << " R (the guard allows time.max_overlap = "
         << opt_.max_overlap << " R)";

@@ -128,14 +128,14 @@ class TimeStepper {
 
  private:
   void throw_rate_guard(Real rate, int particle) const;
-  // Throws InstabilityError for a guard code of step_kernels.hpp (or for an
-  // overlap beyond opt_.max_overlap when code is kGuardOk).
   // A new neighbour list, with the contact records moved over to it
   // (core/contacts.hpp: ContactRecords).
   void relist();
-  // opened_next: the step also opened the next one (its half kick and
-  // drift), so the particle's velocity read now is half a step later and
-  // its position a step later.
+  // Throws InstabilityError for a guard code of step_kernels.hpp (or for an
+  // overlap beyond opt_.max_overlap when code is kGuardOk). opened_next: the
+  // step also opened the next one (its half kick and drift), so the
+  // particle's velocity read now is half a step later and its position a
+  // step later.
   [[noreturn]] void throw_guard(int code, int particle, Real overlap, bool opened_next = false) const;
   void ensure_buffers();
   // Velocity Verlet in two halves: the opening kick and drift of step_

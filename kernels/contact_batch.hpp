@@ -22,8 +22,8 @@ struct ContactBatch {
   static constexpr int kCapacity = 64;
   int count = 0;
   // Where each contact's results go.
-  int a[kCapacity], k[kCapacity], kb[kCapacity], slot[kCapacity], record[kCapacity];  // a, a's entry, b's entry,
-                                                                                    // a's slot, the record
+  // a, a's entry, b's entry, a's slot, the contact's record (ContactRecords)
+  int a[kCapacity], k[kCapacity], kb[kCapacity], slot[kCapacity], record[kCapacity];
   // The law's inputs (and, for the springs, its outputs).
   Real nx[kCapacity], ny[kCapacity], nz[kCapacity], overlap[kCapacity], Ra[kCapacity], Rb[kCapacity];
   Real ma[kCapacity], mb[kCapacity];
@@ -34,9 +34,9 @@ struct ContactBatch {
   // The law's outputs.
   Real force[3][kCapacity], torque_a[3][kCapacity], torque_b[3][kCapacity];
 
-  void add(int a_, int k_, int kb_, int slot_, int record_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_, Real ma_, Real mb_,
-           const Vec3& va_, const Vec3& vb_, const Vec3& oma_, const Vec3& omb_, const law::JkrScales& js,
-           const law::PairSprings& old, const law::PairLubricationTerms& lt) {
+  void add(int a_, int k_, int kb_, int slot_, int record_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_,
+           Real ma_, Real mb_, const Vec3& va_, const Vec3& vb_, const Vec3& oma_, const Vec3& omb_,
+           const law::JkrScales& js, const law::PairSprings& old, const law::PairLubricationTerms& lt) {
     const int c = count++;
     a[c] = a_;
     k[c] = k_;

@@ -5,7 +5,8 @@
 // Each pair is evaluated once, by its lower index a (in canonical
 // orientation: n from a to b), in two kernels without atomics:
 //  1. PairEvaluator: thread a visits the entries of its row with b > a,
-//     updates the contact history in a's table and writes the pair's force
+//     updates the contact history (in its record or a's table:
+//     core/contacts.hpp) and writes the pair's force
 //     and torque on a into PairResults at a's entry, and those on b at b's
 //     entry for a (NeighborList::mirror), which no other pair writes. On a CPU
 //     a thread takes 16 rows a call and runs the laws of their contacts in
@@ -60,7 +61,8 @@ struct PairResults {
   VecView torque;  // torque on the row's particle
   // kPairNoForce: beyond reach; kPairNoContact: a force without a contact;
   // kPairBroken: as kPairNoContact, and the contact broke this step;
-  // kPairContact: a contact (its history is in the lower index's table);
+  // kPairContact: a contact (its history is in its record or the lower
+  // index's table: ContactRecords);
   // kPairFormed: as kPairContact, and the contact formed this step. The same
   // value in both entries.
   IntView state;
@@ -124,12 +126,12 @@ struct PairEvaluator {
 
   // Rows whose contacts share batches: 16 a call on a CPU, one on a GPU
   // (a thread each). Sixteen rows of a contact-rich scene (about 45
-  // contacts) share a flush's fixed costs where eight did, and the next
-  // call's histories are prefetched a call further ahead: 3-5 % of a
-  // cubic-block step (perf/RESULTS.md §0, tenth session). Chosen by the build's memory space,
-  // not by __CUDA_ARCH__: call_count() runs on the host and operator() on
-  // the device, and the two must agree on it (with __CUDA_ARCH__ the host
-  // pass counted calls of eight rows and the device pass ran one row a call).
+  // contacts) share a flush's fixed costs where eight did: 5-6 % of a
+  // cubic-block step (perf/RESULTS.md §0, tenth session). Chosen by the
+  // build's memory space, not by __CUDA_ARCH__: call_count() runs on the
+  // host and operator() on the device, and the two must agree on it (with
+  // __CUDA_ARCH__ the host pass counted calls of eight rows and the device
+  // pass ran one row a call).
   static constexpr int kRowsPerCall = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 16 : 1;
   bool batch_contacts = true;  // host: the full model's contacts in vector batches (tests turn it off)
   bool use_records = false;     // cs.records were loaded for this list (make_pair_evaluator)
