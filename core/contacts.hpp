@@ -44,6 +44,11 @@ struct ContactRecords {
   Real2View springs;  // records x kHistoryValues, canonical orientation
 
   bool loaded() const { return of_entry.extent(0) > 0; }
+  // Loaded for the list with these rows (their entries are what of_entry indexes).
+  bool index(const Kokkos::View<int*, MemSpace>& list_offsets,
+             const Kokkos::View<int*, MemSpace>& list_neighbors) const {
+    return loaded() && offsets.data() == list_offsets.data() && neighbors.data() == list_neighbors.data();
+  }
 };
 
 struct ContactStore {

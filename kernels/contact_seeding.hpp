@@ -42,7 +42,7 @@ inline int seed_contacts(const Particles& P, const NeighborList& nl, ContactStor
       },
       bonds);
   // The new bonds' histories go to records too, if the list has them.
-  if (C.records.loaded() && C.records.neighbors.data() == nl.neighbors.data()) {
+  if (C.records.index(nl.offsets, nl.neighbors)) {
     write_back_contact_records(C);
     load_contact_records(C, nl.offsets, nl.neighbors);
   }

@@ -461,8 +461,7 @@ inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList&
   e.cs = C; e.links = links; e.out = res;
   // Records index the entries of the list they were loaded for; with
   // another list (tests, benchmarks) the slots hold every history.
-  e.use_records = C.records.loaded() && C.records.neighbors.data() == nl.neighbors.data() &&
-                  C.records.offsets.data() == nl.offsets.data();
+  e.use_records = C.records.index(nl.offsets, nl.neighbors);
   return e;
 }
 inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C, const InteractionParams& ip,
