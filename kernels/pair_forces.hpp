@@ -10,8 +10,9 @@
 //     and torque on a into PairResults at a's entry, and those on b at b's
 //     entry for a (NeighborList::mirror), which no other pair writes. On a CPU
 //     a thread takes 16 rows a call and runs the laws of their contacts in
-//     vector batches (kernels/contact_batch.hpp), the same law
-//     (kernels/pair_contact_law.hpp) a GPU thread runs one contact at a time.
+//     vector batches (kernels/contact_batch.hpp; those with records,
+//     kernels/record_batch.hpp), the same law (kernels/pair_contact_law.hpp)
+//     a GPU thread runs one contact at a time.
 //  2. PairGather (called per particle, e.g. from the stepper's fused force
 //     kernel): thread i sums its own row's entries in row order, one stream
 //     of loads, and takes or frees its slot for a partner below it when
@@ -32,6 +33,7 @@
 #include "kernels/jkr.hpp"
 #include "kernels/lubrication.hpp"
 #include "kernels/pair_contact_law.hpp"
+#include "kernels/record_batch.hpp"
 #include "kernels/tangential.hpp"
 #include "kernels/vdw.hpp"
 
@@ -149,8 +151,13 @@ struct PairEvaluator {
     // Only in double: GCC 12 does not vectorize the float law (the mixed and
     // float builds run it one contact at a time, which is then faster).
     ContactBatch* const to_batch = batch_contacts && full_model() && sizeof(Real) == 8 ? &batch : nullptr;
-    for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), to_batch, ov_max, ovf);
+    // Without tangential lubrication the contacts with records go to a
+    // RecordBatch (kernels/record_batch.hpp).
+    RecordBatch records;
+    RecordBatch* const to_records = to_batch && use_records && !lub_t ? &records : nullptr;
+    for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), to_batch, ov_max, ovf, to_records);
     if (to_batch) flush(batch);
+    if (to_records) flush_records(records, ov_max, ovf);
 #endif
   }
 
@@ -161,7 +168,10 @@ struct PairEvaluator {
   }
 
   // The entries of row a with partners above a.
-  KOKKOS_FORCEINLINE_FUNCTION void evaluate_row(int a, ContactBatch* batch, Real& ov_max, int& ovf) const {
+  // records: where the contacts with records go (on a CPU, without
+  // tangential lubrication), else nullptr.
+  KOKKOS_FORCEINLINE_FUNCTION void evaluate_row(int a, ContactBatch* batch, Real& ov_max, int& ovf,
+                                                RecordBatch* records = nullptr) const {
     const int first = offsets(a);
     int k = offsets(a + 1) - 1;  // rows are sorted: partners above a come last
     // A particle without contacts (most, in a dilute scene) needs no slot
@@ -169,6 +179,22 @@ struct PairEvaluator {
     // partner only, so the flag stays right for the others.
     const bool a_has_contacts = cs.any(a);
     const Real Ra = R(a);
+#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+    if (records && a_has_contacts) {
+      for (; k >= first; --k) {
+        const int b = nbr(k);
+        if (b < a) break;
+        const int record = cs.records.of_entry(k);
+        if (record < 0) {
+          evaluate(a, b, k, geometry(a, b), true, batch, ov_max, ovf);
+          continue;
+        }
+        if (records->full()) flush_records(*records, ov_max, ovf);
+        records->add(a, b, k, mirror(k), record);
+      }
+      return;
+    }
+#endif
     if (!a_has_contacts) {
       // No contact to evaluate (a new one is rare): one entry at a time, the
       // root taken only for a contact that forms; blocks would only add their
@@ -337,8 +363,9 @@ struct PairEvaluator {
   // A contact's springs: its record (record >= 0) or a's slot.
   KOKKOS_FORCEINLINE_FUNCTION law::PairSprings springs(int a, int slot, int record) const {
     if (record >= 0) {
-      const Real* h = &cs.records.springs(record, 0);
-      return law::PairSprings{Vec3(h[0], h[1], h[2]), Vec3(h[3], h[4], h[5]), h[6]};
+      const Real2View& h = cs.records.springs;
+      return law::PairSprings{Vec3(h(record, 0), h(record, 1), h(record, 2)),
+                              Vec3(h(record, 3), h(record, 4), h(record, 5)), h(record, 6)};
     }
     return law::PairSprings{Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)),
                             Vec3(cs.roll(a, slot, 0), cs.roll(a, slot, 1), cs.roll(a, slot, 2)), cs.twist(a, slot)};
@@ -353,12 +380,12 @@ struct PairEvaluator {
     store3(out.force, kb, -L.force_a);
     store3(out.torque, kb, L.torque_b);
     if (record >= 0) {
-      Real* h = &cs.records.springs(record, 0);
+      const Real2View& h = cs.records.springs;
       for (int c = 0; c < 3; ++c) {
-        h[c] = L.springs.slide[c];
-        h[3 + c] = L.springs.roll[c];
+        h(record, c) = L.springs.slide[c];
+        h(record, 3 + c) = L.springs.roll[c];
       }
-      h[6] = L.springs.twist;
+      h(record, 6) = L.springs.twist;
       return;
     }
     for (int c = 0; c < 3; ++c) {
@@ -376,6 +403,60 @@ struct PairEvaluator {
     for (int c = 0; c < lanes; ++c) B.solve(c, pp, dt_history);
     for (int c = 0; c < B.count; ++c) store_contact(B.a[c], B.k[c], B.kb[c], B.slot[c], B.record[c], B.result(c));
     B.count = 0;
+  }
+
+  // The record batch's contacts: their laws in one vector loop that
+  // gathers their inputs, then their loads stored. A contact that broke
+  // (overlap below -deltaC), or whose lubrication gap is above the inner
+  // cut-off, goes through evaluate() instead (its lane is discarded).
+  void flush_records(RecordBatch& RB, Real& ov_max, int& ovf) const {
+    if (RB.count == 0) return;
+    const int lanes = RB.padded_count();
+    RB.prepare(lanes, R.data(), pp);
+    // The coefficient at a clamped gap depends on the radii only: lane 0's,
+    // which in a monodisperse scene every lane shares.
+    const Real lub_c0 = lub_on ? law::lub_normal_pair_coefficient(Real(0), RB.Ra[0], RB.Rb[0], lub) : Real(0);
+    for (int c = 0; c < RB.count; ++c) {
+      if (RB.rstar[c] != pp.uniform_rstar) {  // pairs off the nominal R* (polydisperse scenes)
+        const law::JkrScales js = pp.jkr_scales_for(RB.rstar[c]);
+        RB.a0[c] = js.a0; RB.deltaC[c] = js.deltaC; RB.FC[c] = js.FC;
+      }
+      if (lub_on)
+        RB.lub_c[c] = RB.Ra[c] == RB.Ra[0] && RB.Rb[c] == RB.Rb[0]
+                          ? lub_c0
+                          : law::lub_normal_pair_coefficient(Real(0), RB.Ra[c], RB.Rb[c], lub);
+    }
+    const PosReal* const xp = x.data();
+    const Real *const vp = v.data(), *const omp = om.data(), *const mp = mass.data();
+    Real* const sp = cs.records.springs.data();
+    const PosReal L = box.L;
+    const Real dt = dt_history;
+    if (lub_on && !implicit_lubrication) {
+      COAGFLOW_SIMD_LOOP
+      for (int c = 0; c < lanes; ++c) RB.solve<true>(c, xp, vp, omp, mp, sp, L, pp, dt);
+    } else {
+      COAGFLOW_SIMD_LOOP
+      for (int c = 0; c < lanes; ++c) RB.solve<false>(c, xp, vp, omp, mp, sp, L, pp, dt);
+    }
+    for (int c = 0; c < RB.count; ++c) {
+      const int a = RB.a[c], k = RB.k[c], kb = RB.kb[c];
+      const bool kept = RB.overlap[c] >= -RB.deltaC[c];
+      const bool clamped = !lub_on || -RB.overlap[c] <= lub.eps_in * math::min(RB.Ra[c], RB.Rb[c]);
+      if (!(kept && clamped)) {
+        evaluate(a, RB.b[c], k, geometry(a, RB.b[c]), true, nullptr, ov_max, ovf);
+        continue;
+      }
+      if (RB.overlap_ratio[c] > ov_max) ov_max = RB.overlap_ratio[c];
+      out.state(k) = out.state(kb) = kPairContact;
+      store_contact(a, k, kb, -1, RB.record[c], RB.result(c));
+      if (lub_on) {
+        links.coefficient(k) = links.coefficient(kb) = RB.lub_c[c];
+        const Vec3 n(RB.nx[c], RB.ny[c], RB.nz[c]);
+        store3(links.normal, k, n);
+        store3(links.normal, kb, n);
+      }
+    }
+    RB.count = 0;
   }
 #endif
 };
@@ -399,21 +480,35 @@ struct PairGather {
   };
 
   KOKKOS_FORCEINLINE_FUNCTION Sum operator()(int i) const {
-    Sum s;
+    // The sums in local scalars: summed into the Sum, whose address
+    // keep_slot takes, they went through memory at every entry (a chain of
+    // store-to-load latencies, about a third of a contact-rich gather).
+    Real fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, links_sum = 0;
+    bool any = false, overflow = false;
     for (int k = offsets(i); k < offsets(i + 1); ++k) {
       const int state = res.state(k);
       // Both tables hold a pair's contact together: only a contact that
       // formed or broke this step changes i's slots (for a partner below i).
       if (state == kPairFormed || state == kPairBroken) {
         const int j = nbr(k);
-        if (j < i) keep_slot(i, j, state, s);
+        if (j < i) overflow |= keep_slot(i, j, state);
       }
       if (state == kPairNoForce) continue;
-      s.any = true;
-      s.force += load3(res.force, k);
-      if (state >= kPairContact || torques_without_contact) s.torque += load3(res.torque, k);
-      if (links_on) s.link_coefficients += links.coefficient(k);
+      any = true;
+      const Real* const f = row3(res.force, k);
+      fx += f[0]; fy += f[1]; fz += f[2];
+      if (state >= kPairContact || torques_without_contact) {
+        const Real* const t = row3(res.torque, k);
+        tx += t[0]; ty += t[1]; tz += t[2];
+      }
+      if (links_on) links_sum += links.coefficient(k);
     }
+    Sum s;
+    s.force = Vec3(fx, fy, fz);
+    s.torque = Vec3(tx, ty, tz);
+    s.link_coefficients = links_sum;
+    s.any = any;
+    s.overflow = overflow;
     return s;
   }
 
@@ -428,21 +523,19 @@ struct PairGather {
   }
 
   // A contact with j < i: a new one takes a slot in i's table too, a broken
-  // one frees it.
-  KOKKOS_FORCEINLINE_FUNCTION void keep_slot(int i, int j, int state, Sum& s) const {
+  // one frees it. Returns whether i ran out of slots.
+  KOKKOS_FORCEINLINE_FUNCTION bool keep_slot(int i, int j, int state) const {
     if (state == kPairFormed) {
       if (cs.find(i, j) < 0) {
         const int own = cs.find(i, -1);
-        if (own < 0) {
-          s.overflow = true;
-        } else {
-          cs.partner(i, own) = j;
-        }
+        if (own < 0) return true;
+        cs.partner(i, own) = j;
       }
     } else {
       const int own = cs.find(i, j);
       if (own >= 0) cs.reset_slot(i, own, -1);
     }
+    return false;
   }
 };
 

@@ -6,6 +6,8 @@
 // must lose its record.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -74,17 +76,41 @@ TEST(ContactRecords, ARunIsTheSameWhetherThePairLoopReadsRecordsOrSlots) {
   EXPECT_TRUE(same_bits(table_springs(*with_records), table_springs(*from_slots)));
 }
 
+TEST(ContactRecords, UnequalSpheresGiveTheSameRunFromRecordsAsFromSlots) {
+  // Pairs off the scene's nominal radius take their own JKR scales in the
+  // record batches (PairEvaluator::flush_records).
+  auto with_records = testing::sheared_adhesive_suspension(Integrator::Explicit, true, 0.2);
+  auto from_slots = testing::sheared_adhesive_suspension(Integrator::Explicit, false, 0.2);
+  const V radius = TestSystem::copy(with_records->P.radius);
+  EXPECT_GT(*std::max_element(radius.begin(), radius.end()), 1.1 * *std::min_element(radius.begin(), radius.end()));
+  int most_records = 0;
+  for (int k = 0; k < 4000; ++k) {
+    with_records->step();
+    from_slots->step();
+    if (k % 100 == 99) most_records = std::max(most_records, loaded_records(*with_records));
+  }
+  EXPECT_GE(most_records, 2) << "the run must keep contacts in records";
+  EXPECT_TRUE(same_bits(with_records->x(), from_slots->x()));
+  EXPECT_TRUE(same_bits(with_records->v(), from_slots->v()));
+  EXPECT_TRUE(same_bits(with_records->omega(), from_slots->omega()));
+  EXPECT_TRUE(same_bits(table_springs(*with_records), table_springs(*from_slots)));
+}
+
 // A simple-cubic block of touching spheres, bonded (seed_contacts), under
-// random velocities, so that every bond's springs load.
-std::unique_ptr<TestSystem> bonded_block() {
+// random velocities (of standard deviation `speed`, m/s), so that every
+// bond's springs load. lubrication_eps_in > 0: with normal lubrication of
+// that inner cut-off.
+std::unique_ptr<TestSystem> bonded_block(double speed = 0.002, double lubrication_eps_in = 0,
+                                         StepperOptions options = StepperOptions{}) {
   Scene sc;
   sc.flow.shear_rate = 0;
-  sc.lubrication.enabled = false;
+  sc.lubrication.enabled = lubrication_eps_in > 0;
+  if (sc.lubrication.enabled) sc.lubrication.eps_in = lubrication_eps_in;
   sc.particles.surface_potential = 0;
   const double R = sc.particles.radius, L = 16 * R;
   V x, v, om;
   std::mt19937 rng(5);
-  std::normal_distribution<double> jiggle(0.0, 0.002);
+  std::normal_distribution<double> jiggle(0.0, speed);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k) {
@@ -92,9 +118,48 @@ std::unique_ptr<TestSystem> bonded_block() {
         for (int d = 0; d < 3; ++d) v.push_back(jiggle(rng));
         for (int d = 0; d < 3; ++d) om.push_back(jiggle(rng) / R);
       }
-  auto sys = testing::make_system(sc, x, v, om, {}, L);
+  auto sys = testing::make_system(sc, x, v, om, {}, L, options);
   seed_contacts(sys->P, sys->stepper->neighbors(), sys->C, sys->ip);
   return sys;
+}
+
+TEST(ContactRecords, WithNormalLubricationRecordsGiveTheSameRunAsSlots) {
+  // A bonded block shaken apart, with lubrication: contacts whose gap is
+  // below the inner cut-off take the record batches' clamped coefficient;
+  // with eps_in R (about 1e-12 m) below the JKR break distance deltaC some
+  // contact gaps lie above it, and those contacts go one at a time, as do
+  // the bonds that break.
+  // (Explicit steps with eps_in = 1e-5 would need dt of about 1e-14 s.)
+  struct Case {
+    Integrator integrator;
+    double eps_in, dt;
+  };
+  for (const Case& cs : {Case{Integrator::Explicit, 0.01, 1e-11}, Case{Integrator::Implicit, 0.01, 1e-10},
+                         Case{Integrator::Implicit, 1e-5, 1e-10}}) {
+    SCOPED_TRACE(::testing::Message() << "integrator " << static_cast<int>(cs.integrator)
+                                      << ", eps_in " << cs.eps_in);
+    StepperOptions o;
+    o.integrator = cs.integrator;
+    o.dt = cs.dt;
+    o.speed_limit = 100;
+    o.implicit_iterations = 500;  // the stiff links of eps_in = 1e-5
+    auto with_records = bonded_block(6.0, cs.eps_in, o);
+    o.contact_records = false;
+    auto from_slots = bonded_block(6.0, cs.eps_in, o);
+    const int bonds = loaded_records(*with_records);
+    const int steps = static_cast<int>(std::lround(4e-8 / cs.dt));
+    with_records->run(steps);
+    from_slots->run(steps);
+    int kept = 0;
+    for (int i = 0; i < with_records->P.n; ++i) kept += with_records->contacts_of(i);
+    kept /= 2;  // both tables hold a contact
+    EXPECT_LT(kept, bonds) << "some bonds must break";
+    EXPECT_GT(kept, 0) << "and some hold";
+    EXPECT_TRUE(same_bits(with_records->x(), from_slots->x()));
+    EXPECT_TRUE(same_bits(with_records->v(), from_slots->v()));
+    EXPECT_TRUE(same_bits(with_records->omega(), from_slots->omega()));
+    EXPECT_TRUE(same_bits(table_springs(*with_records), table_springs(*from_slots)));
+  }
 }
 
 // Compares each record with its contact's slot in the lower index's table;

@@ -109,7 +109,10 @@ inline std::unique_ptr<TestSystem> make_system(const Scene& scene_in, const std:
 // ~5 m/s at a small explicit step, without lubrication (which would keep the
 // spheres apart at these speeds): contacts form within a few hundred steps
 // and the list is rebuilt several times.
-inline std::unique_ptr<TestSystem> sheared_adhesive_suspension(Integrator integ, bool contact_records = true) {
+// radius_spread: the relative spread of the radii (log-normal), 0 for
+// equal spheres.
+inline std::unique_ptr<TestSystem> sheared_adhesive_suspension(Integrator integ, bool contact_records = true,
+                                                               double radius_spread = 0) {
   Scene sc;
   sc.particles.radius = 50e-9;
   sc.particles.surface_energy = 1e-3;
@@ -123,7 +126,7 @@ inline std::unique_ptr<TestSystem> sheared_adhesive_suspension(Integrator integ,
   const double R = sc.particles.radius;
   const double L = std::cbrt(n * 4.0 / 3.0 * kPi * R * R * R / sc.scene.volume_fraction);
   PlacementRequest req;
-  req.n = n, req.L = L, req.radius = R, req.min_gap = 0.02 * R, req.seed = 11;
+  req.n = n, req.L = L, req.radius = R, req.min_gap = 0.02 * R, req.seed = 11, req.radius_spread = radius_spread;
   const HostConfiguration conf = random_placement(req);
   std::mt19937 rng(3);
   std::normal_distribution<double> jiggle(0.0, 5.0);
@@ -135,7 +138,7 @@ inline std::unique_ptr<TestSystem> sheared_adhesive_suspension(Integrator integ,
   o.contact_records = contact_records;
   o.dt = 1e-11;
   o.speed_limit = 100 * sc.flow.shear_rate * L;
-  return make_system(sc, conf.x, v, {}, {}, L, o);
+  return make_system(sc, conf.x, v, {}, conf.radius, L, o);
 }
 
 }  // namespace coagflow::testing
