@@ -87,9 +87,10 @@ if(COAGFLOW_NATIVE AND NOT "CUDA" IN_LIST Kokkos_DEVICES)
     # across code paths (fused steps, one row order) and exact cancellations
     # (Newton's third law, torque balance) stay exact.
     target_compile_options(coagflow_lib PUBLIC -march=native -ffp-contract=off)
-    # GCC: indexed loads in vector loops (the contact batches' gathers) as
-    # scalar loads put together, not gather instructions: a contact-rich pair
-    # pass was 4 % faster on the AMD EPYC of perf/RESULTS.md (eleventh session).
+    # GCC: indexed loads in vector loops (the record batches' gathers) as
+    # scalar loads put together, not gather instructions: a cubic-block step
+    # took 5 % less CPU time on the AMD EPYC of perf/RESULTS.md (eleventh
+    # session).
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       check_cxx_compiler_flag(-mtune-ctrl=^use_gather COAGFLOW_HAS_TUNE_CTRL_GATHER)
       if(COAGFLOW_HAS_TUNE_CTRL_GATHER)
