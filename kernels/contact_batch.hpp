@@ -16,6 +16,33 @@
 
 namespace coagflow {
 
+namespace detail {
+// A batch's law results, lane by lane (ContactBatch, RecordBatch: arrays
+// force, torque_a, torque_b and spring of [component][lane]).
+template <class Batch>
+KOKKOS_FORCEINLINE_FUNCTION void store_lane_load(Batch& B, int c, const law::PairContactLoad& L) {
+  for (int q = 0; q < 3; ++q) {
+    B.force[q][c] = L.force_a[q];
+    B.torque_a[q][c] = L.torque_a[q];
+    B.torque_b[q][c] = L.torque_b[q];
+    B.spring[q][c] = L.springs.slide[q];
+    B.spring[3 + q][c] = L.springs.roll[q];
+  }
+  B.spring[6][c] = L.springs.twist;
+}
+template <class Batch>
+law::PairContactLoad lane_load(const Batch& B, int c) {
+  law::PairContactLoad L;
+  L.force_a = Vec3(B.force[0][c], B.force[1][c], B.force[2][c]);
+  L.torque_a = Vec3(B.torque_a[0][c], B.torque_a[1][c], B.torque_a[2][c]);
+  L.torque_b = Vec3(B.torque_b[0][c], B.torque_b[1][c], B.torque_b[2][c]);
+  L.springs.slide = Vec3(B.spring[0][c], B.spring[1][c], B.spring[2][c]);
+  L.springs.roll = Vec3(B.spring[3][c], B.spring[4][c], B.spring[5][c]);
+  L.springs.twist = B.spring[6][c];
+  return L;
+}
+}  // namespace detail
+
 struct ContactBatch {
   // The contacts of one PairEvaluator call (16 rows, about 45 in a
   // contact-rich scene) fit in one flush.
@@ -94,14 +121,7 @@ struct ContactBatch {
         Vec3(nx[c], ny[c], nz[c]), overlap[c], Ra[c], Rb[c], ma[c], mb[c], Vec3(va[0][c], va[1][c], va[2][c]),
         Vec3(vb[0][c], vb[1][c], vb[2][c]), Vec3(oma[0][c], oma[1][c], oma[2][c]),
         Vec3(omb[0][c], omb[1][c], omb[2][c]), root, old, lt, pp, js, dt);
-    for (int q = 0; q < 3; ++q) {
-      force[q][c] = L.force_a[q];
-      torque_a[q][c] = L.torque_a[q];
-      torque_b[q][c] = L.torque_b[q];
-      spring[q][c] = L.springs.slide[q];
-      spring[3 + q][c] = L.springs.roll[q];
-    }
-    spring[6][c] = L.springs.twist;
+    detail::store_lane_load(*this, c, L);
   }
 
   // f(array) for each array the law reads (spring is also written).
@@ -114,16 +134,7 @@ struct ContactBatch {
   }
 
   // Lane c's results, as the one-at-a-time path returns them.
-  law::PairContactLoad result(int c) const {
-    law::PairContactLoad L;
-    L.force_a = Vec3(force[0][c], force[1][c], force[2][c]);
-    L.torque_a = Vec3(torque_a[0][c], torque_a[1][c], torque_a[2][c]);
-    L.torque_b = Vec3(torque_b[0][c], torque_b[1][c], torque_b[2][c]);
-    L.springs.slide = Vec3(spring[0][c], spring[1][c], spring[2][c]);
-    L.springs.roll = Vec3(spring[3][c], spring[4][c], spring[5][c]);
-    L.springs.twist = spring[6][c];
-    return L;
-  }
+  law::PairContactLoad result(int c) const { return detail::lane_load(*this, c); }
 };
 
 }  // namespace coagflow

@@ -119,27 +119,11 @@ struct RecordBatch {
         Vec3(n_x, n_y, n_z), ov, Ra_, Rb_, mass[ia], mass[ib], Vec3(v[3 * ia], v[3 * ia + 1], v[3 * ia + 2]),
         Vec3(v[3 * ib], v[3 * ib + 1], v[3 * ib + 2]), Vec3(om[3 * ia], om[3 * ia + 1], om[3 * ia + 2]),
         Vec3(om[3 * ib], om[3 * ib + 1], om[3 * ib + 2]), root, old, lt, pp, js, dt);
-    for (int q = 0; q < 3; ++q) {
-      force[q][c] = F.force_a[q];
-      torque_a[q][c] = F.torque_a[q];
-      torque_b[q][c] = F.torque_b[q];
-      spring[q][c] = F.springs.slide[q];
-      spring[3 + q][c] = F.springs.roll[q];
-    }
-    spring[6][c] = F.springs.twist;
+    detail::store_lane_load(*this, c, F);
   }
 
   // Lane c's results, as the one-at-a-time path returns them.
-  law::PairContactLoad result(int c) const {
-    law::PairContactLoad L;
-    L.force_a = Vec3(force[0][c], force[1][c], force[2][c]);
-    L.torque_a = Vec3(torque_a[0][c], torque_a[1][c], torque_a[2][c]);
-    L.torque_b = Vec3(torque_b[0][c], torque_b[1][c], torque_b[2][c]);
-    L.springs.slide = Vec3(spring[0][c], spring[1][c], spring[2][c]);
-    L.springs.roll = Vec3(spring[3][c], spring[4][c], spring[5][c]);
-    L.springs.twist = spring[6][c];
-    return L;
-  }
+  law::PairContactLoad result(int c) const { return detail::lane_load(*this, c); }
 };
 
 }  // namespace coagflow
