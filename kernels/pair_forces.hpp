@@ -178,7 +178,6 @@ struct PairEvaluator {
     // search per entry; a contact made during this row is with that entry's
     // partner only, so the flag stays right for the others.
     const bool a_has_contacts = cs.any(a);
-    const Real Ra = R(a);
 #if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
     if (records && a_has_contacts) {
       for (; k >= first; --k) {
@@ -195,6 +194,7 @@ struct PairEvaluator {
       return;
     }
 #endif
+    const Real Ra = R(a);
     if (!a_has_contacts) {
       // No contact to evaluate (a new one is rare): one entry at a time, the
       // root taken only for a contact that forms; blocks would only add their
@@ -363,9 +363,8 @@ struct PairEvaluator {
   // A contact's springs: its record (record >= 0) or a's slot.
   KOKKOS_FORCEINLINE_FUNCTION law::PairSprings springs(int a, int slot, int record) const {
     if (record >= 0) {
-      const Real2View& h = cs.records.springs;
-      return law::PairSprings{Vec3(h(record, 0), h(record, 1), h(record, 2)),
-                              Vec3(h(record, 3), h(record, 4), h(record, 5)), h(record, 6)};
+      const Real* h = &cs.records.springs(record, 0);
+      return law::PairSprings{Vec3(h[0], h[1], h[2]), Vec3(h[3], h[4], h[5]), h[6]};
     }
     return law::PairSprings{Vec3(cs.slide(a, slot, 0), cs.slide(a, slot, 1), cs.slide(a, slot, 2)),
                             Vec3(cs.roll(a, slot, 0), cs.roll(a, slot, 1), cs.roll(a, slot, 2)), cs.twist(a, slot)};
@@ -380,12 +379,12 @@ struct PairEvaluator {
     store3(out.force, kb, -L.force_a);
     store3(out.torque, kb, L.torque_b);
     if (record >= 0) {
-      const Real2View& h = cs.records.springs;
+      Real* h = &cs.records.springs(record, 0);
       for (int c = 0; c < 3; ++c) {
-        h(record, c) = L.springs.slide[c];
-        h(record, 3 + c) = L.springs.roll[c];
+        h[c] = L.springs.slide[c];
+        h[3 + c] = L.springs.roll[c];
       }
-      h(record, 6) = L.springs.twist;
+      h[6] = L.springs.twist;
       return;
     }
     for (int c = 0; c < 3; ++c) {
