@@ -17,6 +17,10 @@ option(COAGFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(COAGFLOW_BUILD_PERF "Build the Google Benchmark suite" ON)
 option(COAGFLOW_FORCE_SERIAL "Run every kernel on Kokkos::Serial" OFF)
 option(COAGFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# The kernels' device layout on the host (core/layout.hpp): one row and one
+# particle a thread, no vector batches or home shares, so that the code path
+# a GPU runs runs, and is tested, on a CPU.
+option(COAGFLOW_DEVICE_LAYOUT "Host build that takes the kernels' device (GPU) layout" OFF)
 # -march=native: the host's vector units and FMA (about 8-10% faster on the
 # LAMMPS comparison scenes, perf/RESULTS.md). Turn it off for a binary that
 # must run on another machine; CUDA builds never take it.
@@ -72,6 +76,9 @@ if(COAGFLOW_MIXED_PRECISION)
 endif()
 if(COAGFLOW_FORCE_SERIAL)
   target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_FORCE_SERIAL)
+endif()
+if(COAGFLOW_DEVICE_LAYOUT)
+  target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_DEVICE_LAYOUT)
 endif()
 # No errno from the maths library (coagflow never reads it): sqrt is then
 # one instruction instead of a test and a possible call, and loops of roots

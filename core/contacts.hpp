@@ -18,9 +18,9 @@
 // A thread writes only the slots of its own particle, so no atomics are needed.
 #include <stdexcept>
 
-#include "core/types.hpp"
+#include "core/layout.hpp"
 
-#if defined(__SSE2__) && !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+#if defined(__SSE2__) && COAGFLOW_HOST_LAYOUT_CODE
 #include <emmintrin.h>
 #define COAGFLOW_SSE2_SLOT_SCAN 1
 #endif
@@ -93,9 +93,9 @@ struct ContactStore {
   }
 
   // Slot of partner j in i's table (j = -1: the first free slot), or -1.
-  // On x86 hosts the 16 slots (one cache line) are compared four at a time,
-  // without the loop's data-dependent exit branch, which mispredicts about
-  // once per call; elsewhere an early-exit scan.
+  // In the host layout on x86 the 16 slots (one cache line) are compared
+  // four at a time, without the loop's data-dependent exit branch, which
+  // mispredicts about once per call; elsewhere an early-exit scan.
   KOKKOS_FORCEINLINE_FUNCTION int find(int i, int j) const {
 #ifdef COAGFLOW_SSE2_SLOT_SCAN
     static_assert(kMaxContacts == 16, "the SSE2 scan compares four groups of four slots");

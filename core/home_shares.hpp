@@ -2,7 +2,8 @@
 // A parallel reduction over calls 0 .. count-1 in which each host thread
 // first works through its own contiguous share of the range, a chunk at a
 // time from the front, and then takes chunks from the back of the others'
-// shares. On a GPU, or with one host thread, it is a plain range.
+// shares. In the device layout (core/layout.hpp), or with one host thread,
+// it is a plain range.
 //
 // Why: the step's two big kernels (the pair pass and the force assembly)
 // read what the other kernel and the last step wrote. When threads take
@@ -24,7 +25,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "core/types.hpp"
+#include "core/layout.hpp"
 
 namespace coagflow {
 
@@ -99,7 +100,7 @@ inline HomeShare* home_shares(int threads) {
 template <class Functor, class... Results>
 void parallel_reduce_on_home_shares(const char* name, int count, int chunk, const Functor& functor,
                                     Results&&... results) {
-  if constexpr (std::is_same<MemSpace, Kokkos::HostSpace>::value) {
+  if constexpr (kHostLayout) {
     const int threads = ExecSpace::concurrency();
     if (threads > 1) {
       detail::HomeShare* const shares = detail::home_shares(threads);

@@ -1,5 +1,6 @@
 #include "core/neighbor_list.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/vec3.hpp"
@@ -9,7 +10,11 @@ namespace coagflow {
 NeighborList::NeighborList(int n_, Real cutoff_, Real skin_, Box box_)
     : n(n_), cutoff(cutoff_), skin(skin_), box(box_) {
   const Real reach = cutoff + skin;
-  nc_xz_ = std::max(1, static_cast<int>(std::floor(box.L / reach)));
+  // Cells at least one reach wide, and no more of them than about 8 a
+  // particle: a dilute box needs no memory beyond O(N) for empty cells
+  // (wider cells hold the same pairs; rows are sorted, so the list is the same).
+  const double most = std::cbrt(8.0 * n + 64.0);
+  nc_xz_ = std::max(1, static_cast<int>(std::min(std::floor(double(box.L) / double(reach)), std::floor(most))));
   nc_y_ = nc_xz_;
   offsets = Kokkos::View<int*, MemSpace>("coagflow::nl_offsets", n + 1);
   x_at_build_ = PosView("coagflow::nl_x_at_build", n);
@@ -123,7 +128,7 @@ void NeighborList::build(const Particles& P) {
   Kokkos::parallel_for(
       "coagflow::nl_fill", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(int i) {
         const int begin = offsets_(i), end = offsets_(i + 1);
-        visit(i, &nbr(begin), end - begin);
+        visit(i, nbr.data() + begin, end - begin);  // not &nbr(begin): a row may be empty, the View too
         // Insertion sort of the row: deterministic summation order.
         for (int a = begin + 1; a < end; ++a) {
           const int key = nbr(a);

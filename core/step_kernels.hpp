@@ -15,10 +15,12 @@
 // NeighborList::DisplacementCheck).
 // Each reduces into one StepSummary (a functor-defined reduction, so a
 // single pass produces all the scalars the step needs).
-// On a CPU, ForceAssembly and Drift take blocks of kParticleBlock particles:
-// a block free of pair, wall and external loads (most of a dilute scene)
-// runs in vector lanes (quiet_lanes, drift_lanes), with the same bits as
-// one particle at a time (perf/RESULTS.md §0, eighth session).
+// In the host layout (core/layout.hpp), ForceAssembly and Drift take blocks
+// of kParticleBlock particles: a block free of pair, wall and external loads
+// (most of a dilute scene) runs in vector lanes (quiet_lanes, drift_lanes),
+// with the same bits as one particle at a time (perf/RESULTS.md §0, eighth session).
+#include "core/kokkos_compat.hpp"
+#include "core/layout.hpp"
 #include "core/math.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -111,16 +113,18 @@ struct StepSummary {
 };
 
 // The join/init that Kokkos needs for a functor-defined reduction into a
-// StepSummary. Only the volatile join: Kokkos 3.4 finds it by
-// decltype(&F::join), which an overload set would silently defeat (it then
-// falls back to operator+=).
-#define COAGFLOW_STEP_SUMMARY_REDUCTION                                                              \
-  using value_type = StepSummary;                                                                    \
-  KOKKOS_INLINE_FUNCTION void init(StepSummary& s) const { s = StepSummary(); }                      \
-  KOKKOS_INLINE_FUNCTION void join(volatile StepSummary& dst, const volatile StepSummary& src) const { \
-    StepSummary d = const_cast<const StepSummary&>(const_cast<StepSummary&>(dst));                   \
-    d.merge(const_cast<const StepSummary&>(src));                                                    \
-    const_cast<StepSummary&>(dst) = d;                                                                \
+// StepSummary. One join, its arguments volatile only where Kokkos needs
+// them (core/kokkos_compat.hpp): Kokkos 3.4 finds it by decltype(&F::join),
+// which an overload set would silently defeat (it then falls back to
+// operator+=).
+#define COAGFLOW_STEP_SUMMARY_REDUCTION                                                       \
+  using value_type = StepSummary;                                                             \
+  KOKKOS_INLINE_FUNCTION void init(StepSummary& s) const { s = StepSummary(); }               \
+  KOKKOS_INLINE_FUNCTION void join(COAGFLOW_JOIN_VOLATILE StepSummary& dst,                   \
+                                   const COAGFLOW_JOIN_VOLATILE StepSummary& src) const {     \
+    StepSummary d = const_cast<const StepSummary&>(const_cast<StepSummary&>(dst));            \
+    d.merge(const_cast<const StepSummary&>(src));                                             \
+    const_cast<StepSummary&>(dst) = d;                                                         \
   }
 
 // The scalars of the lane functions (quiet_lanes, drift_lanes).
@@ -197,11 +201,11 @@ struct ForceAssembly {
   Real dt = 0, L = 0, vmax = 0, vmax2 = 0;  // vmax2 = vmax^2
   bool vector_lanes = true;  // StepperOptions::vector_lanes
 
-  // Particles a call (kParticleBlock: eight on a CPU, one on a GPU). A
-  // block of quiet particles (no pair, wall or external load: most of a
-  // dilute scene) takes quiet_block in a fused run of explicit steps, which
-  // runs them in vector lanes, or unloaded_block in an implicit step; any
-  // other block runs particle() one at a time.
+  // Particles a call (kParticleBlock: eight in the host layout, one in the
+  // device layout). A block of quiet particles (no pair, wall or external
+  // load: most of a dilute scene) takes quiet_block in a fused run of
+  // explicit steps, which runs them in vector lanes, or unloaded_block in an
+  // implicit step; any other block runs particle() one at a time.
   static constexpr int kBlock = kParticleBlock;
   int call_count() const { return (n + kBlock - 1) / kBlock; }
 
@@ -367,7 +371,7 @@ struct Drift {
   NeighborList::DisplacementCheck moved;
   bool vector_lanes = true;  // StepperOptions::vector_lanes
 
-  // Blocks of kParticleBlock particles: on a CPU a whole block runs in
+  // Blocks of kParticleBlock particles: in the host layout a whole block runs in
   // vector lanes (drift_lanes).
   static constexpr int kBlock = kParticleBlock;
   int call_count() const { return (n + kBlock - 1) / kBlock; }

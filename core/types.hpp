@@ -14,12 +14,6 @@ using ExecSpace = Kokkos::DefaultExecutionSpace;
 #endif
 using MemSpace = ExecSpace::memory_space;
 using HostExec = Kokkos::DefaultHostExecutionSpace;
-// Particles a call of the per-particle kernels that run blocks of them in
-// vector lanes on a CPU (ForceAssembly, Drift, the implicit solve's setup):
-// eight (an AVX-512 vector of doubles), one on a GPU. Chosen by the memory
-// space, not by __CUDA_ARCH__, so that the host, which counts the calls, and
-// the device agree.
-inline constexpr int kParticleBlock = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 8 : 1;
 
 // Real: forces, velocities, the fluid and every other field. PosReal:
 // positions and the box length. The mixed build keeps positions in double and

@@ -3,6 +3,9 @@
 #include <limits>
 #include <utility>
 
+#include "core/kokkos_compat.hpp"
+#include "core/layout.hpp"
+
 namespace coagflow {
 
 namespace {
@@ -104,7 +107,7 @@ struct SetupSums {
 };
 
 // Right-hand side, the inverse diagonal blocks and the rotation update, in
-// blocks of kParticleBlock particles: on a CPU a whole block without
+// blocks of kParticleBlock particles: in the host layout a whole block without
 // pair links under the prescribed flow takes setup_lanes, any other one
 // particle at a time, with the same arithmetic (adding a zero link changes
 // no bit) and b.b summed in the same order.
@@ -123,7 +126,8 @@ struct ImplicitSetup {
   int call_count() const { return (n + kBlock - 1) / kBlock; }
 
   KOKKOS_INLINE_FUNCTION void init(SetupSums& s) const { s = SetupSums(); }
-  KOKKOS_INLINE_FUNCTION void join(volatile SetupSums& dst, const volatile SetupSums& src) const {
+  KOKKOS_INLINE_FUNCTION void join(COAGFLOW_JOIN_VOLATILE SetupSums& dst,
+                                   const COAGFLOW_JOIN_VOLATILE SetupSums& src) const {
     dst.links += src.links;
     dst.bb += src.bb;
   }

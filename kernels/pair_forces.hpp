@@ -25,6 +25,7 @@
 // contact-law work against evaluating it from both sides (perf/RESULTS.md).
 #include "core/contacts.hpp"
 #include "core/home_shares.hpp"
+#include "core/layout.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
@@ -116,25 +117,20 @@ struct PairEvaluator {
                       // in contact; < 0: not taken (evaluate takes it if needed)
     KOKKOS_FORCEINLINE_FUNCTION Vec3 d() const { return Vec3(dx, dy, dz); }
   };
-  // Entries per block: on a CPU the geometry and JKR roots of a block are
-  // computed first, the roots in one vector loop, which also overlaps their
-  // long chains of divisions and roots (about half of a contact's latency);
-  // on a GPU a thread takes one entry at a time.
-#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
-  static constexpr int kBlock = 1;
-#else
-  static constexpr int kBlock = 16;
-#endif
+  // Entries per block: in the host layout (core/layout.hpp) the geometry and
+  // JKR roots of a block are computed first, the roots in one vector loop,
+  // which also overlaps their long chains of divisions and roots (about half
+  // of a contact's latency); in the device layout a thread takes one entry
+  // at a time.
+  static constexpr int kBlock = kHostLayout ? 16 : 1;
 
-  // Rows whose contacts share batches: 16 a call on a CPU, one on a GPU
-  // (a thread each). Sixteen rows of a contact-rich scene (about 45
-  // contacts) share a flush's fixed costs where eight did: 5-6 % of a
-  // cubic-block step (perf/RESULTS.md §0, tenth session). Chosen by the
-  // build's memory space, not by __CUDA_ARCH__: call_count() runs on the
-  // host and operator() on the device, and the two must agree on it (with
-  // __CUDA_ARCH__ the host pass counted calls of eight rows and the device
-  // pass ran one row a call).
-  static constexpr int kRowsPerCall = std::is_same<MemSpace, Kokkos::HostSpace>::value ? 16 : 1;
+  // Rows whose contacts share batches: 16 a call in the host layout, one
+  // (a thread each) in the device layout. Sixteen rows of a contact-rich
+  // scene (about 45 contacts) share a flush's fixed costs where eight did:
+  // 5-6 % of a cubic-block step (perf/RESULTS.md §0, tenth session).
+  // kHostLayout, not __CUDA_ARCH__: call_count() runs on the host and
+  // operator() on the device, and the two must agree on it.
+  static constexpr int kRowsPerCall = kHostLayout ? 16 : 1;
   bool batch_contacts = true;  // host: the full model's contacts in vector batches (tests turn it off)
   bool use_records = false;     // cs.records were loaded for this list (make_pair_evaluator)
 
@@ -144,21 +140,23 @@ struct PairEvaluator {
 
   KOKKOS_FORCEINLINE_FUNCTION void operator()(int call, Real& ov_max, int& ovf) const {
     const int e0 = call * kRowsPerCall, e1 = math::min(e0 + kRowsPerCall, evaluator_count);
-#if defined(__CUDA_ARCH__) || defined(__HIP_DEVICE_COMPILE__)
-    for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), nullptr, ov_max, ovf);
-#else
-    ContactBatch batch;
-    // Only in double: GCC 12 does not vectorize the float law (the mixed and
-    // float builds run it one contact at a time, which is then faster).
-    ContactBatch* const to_batch = batch_contacts && full_model() && sizeof(Real) == 8 ? &batch : nullptr;
-    // Without tangential lubrication the contacts with records go to a
-    // RecordBatch (kernels/record_batch.hpp).
-    RecordBatch records;
-    RecordBatch* const to_records = to_batch && use_records && !lub_t ? &records : nullptr;
-    for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), to_batch, ov_max, ovf, to_records);
-    if (to_batch) flush(batch);
-    if (to_records) flush_records(records, ov_max, ovf);
+#if COAGFLOW_HOST_LAYOUT_CODE
+    if constexpr (kHostLayout) {
+      ContactBatch batch;
+      // Only in double: GCC 12 does not vectorize the float law (the mixed and
+      // float builds run it one contact at a time, which is then faster).
+      ContactBatch* const to_batch = batch_contacts && full_model() && sizeof(Real) == 8 ? &batch : nullptr;
+      // Without tangential lubrication the contacts with records go to a
+      // RecordBatch (kernels/record_batch.hpp).
+      RecordBatch records;
+      RecordBatch* const to_records = to_batch && use_records && !lub_t ? &records : nullptr;
+      for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), to_batch, ov_max, ovf, to_records);
+      if (to_batch) flush(batch);
+      if (to_records) flush_records(records, ov_max, ovf);
+      return;
+    }
 #endif
+    for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), nullptr, ov_max, ovf);
   }
 
   // The whole model is on (JKR, damping, sliding, twisting, rolling): contacts
@@ -178,7 +176,7 @@ struct PairEvaluator {
     // search per entry; a contact made during this row is with that entry's
     // partner only, so the flag stays right for the others.
     const bool a_has_contacts = cs.any(a);
-#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+#if COAGFLOW_HOST_LAYOUT_CODE
     if (records && a_has_contacts) {
       for (; k >= first; --k) {
         const int b = nbr(k);
@@ -320,7 +318,7 @@ struct PairEvaluator {
 
     if (contact) {
       const law::PairSprings old = springs(a, slot, record);
-#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+#if COAGFLOW_HOST_LAYOUT_CODE
       if (batch) {  // the root and the law run in the batch's vector loop (flush)
         if (batch->count == ContactBatch::kCapacity) flush(*batch);
         batch->add(a, k, kb, slot, record, n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, js, old, lt);
@@ -394,7 +392,7 @@ struct PairEvaluator {
     cs.twist(a, slot) = L.springs.twist;
   }
 
-#if !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+#if COAGFLOW_HOST_LAYOUT_CODE
   // The batch's contact laws in one vector loop, then their results stored.
   void flush(ContactBatch& B) const {
     const int lanes = B.padded_count();

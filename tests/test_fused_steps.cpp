@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/layout.hpp"
 #include "core/placement.hpp"
 #include "tests/test_support.hpp"
 
@@ -137,10 +138,15 @@ TEST(FusedSteps, VectorLanesMatchOneParticleAtATime) {
     }
     // Whole blocks of the force passes that may take the lanes (the fused
     // steps, or every implicit step), and of the implicit drifts.
-    const long long blocks = 20 * (implicit ? 150 : 149) * (lanes->P.n / 8);
-    const long long drift_blocks = implicit ? 20 * 150 * (lanes->P.n / 8) : 0;
-    EXPECT_GT(vector_blocks - drift_blocks, blocks / 4) << "most blocks must take the vector lanes";
-    EXPECT_LT(vector_blocks - drift_blocks, blocks) << "and some the one-at-a-time path";
+    // The device layout (core/layout.hpp) has no lanes: one particle a thread.
+    if (kHostLayout) {
+      const long long blocks = 20 * (implicit ? 150 : 149) * (lanes->P.n / kParticleBlock);
+      const long long drift_blocks = implicit ? 20 * 150 * (lanes->P.n / kParticleBlock) : 0;
+      EXPECT_GT(vector_blocks - drift_blocks, blocks / 4) << "most blocks must take the vector lanes";
+      EXPECT_LT(vector_blocks - drift_blocks, blocks) << "and some the one-at-a-time path";
+    } else {
+      EXPECT_EQ(vector_blocks, 0);
+    }
     EXPECT_EQ(without, 0);
     EXPECT_GT(contacts, 0) << "the run must exercise contacts";
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/home_shares.hpp"
+#include "core/kokkos_compat.hpp"
 
 using namespace coagflow;
 
@@ -37,7 +38,7 @@ struct CallRange {
     r.lo = INT_MAX;
     r.hi = INT_MIN;
   }
-  KOKKOS_INLINE_FUNCTION void join(volatile Range& into, const volatile Range& from) const {
+  KOKKOS_INLINE_FUNCTION void join(COAGFLOW_JOIN_VOLATILE Range& into, const COAGFLOW_JOIN_VOLATILE Range& from) const {
     if (from.lo < into.lo) into.lo = from.lo;
     if (from.hi > into.hi) into.hi = from.hi;
   }
