@@ -55,6 +55,8 @@ class NeighborList {
       return dx * dx + dy * dy + dz * dz;
     }
   };
+  // The positions the list was last built from.
+  const PosView& build_positions() const { return x_at_build_; }
   // shear_rate G, elapsed time t since the last build.
   DisplacementCheck displacement_check(Real shear_rate, Real elapsed) const {
     return DisplacementCheck{x_at_build_, box, shear_rate * elapsed};

@@ -1,6 +1,7 @@
 #pragma once
 // Particle state as a structure of Kokkos Views. Positions are absolute (m);
 // x and z are periodic in [0, L), y lies between the walls at 0 and L.
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -37,6 +38,14 @@ struct Particles {
       throw std::logic_error("Particles: n x 3 Views must be unpadded");
   }
 };
+
+// A solid sphere's mass and moment of inertia (2/5) m R^2 from its radius as
+// stored and its density, on the host: one expression for a new run and a
+// resumed one, so that both hold the same bits.
+inline Real sphere_mass(Real radius, double density) {
+  return Real((4.0 / 3.0) * kPi * std::pow(double(radius), 3) * density);
+}
+inline Real sphere_inertia(Real radius, Real mass) { return Real(0.4 * double(mass) * double(radius) * double(radius)); }
 
 // Periodic box with walls: L in every direction (the paper's cube).
 // L is a PosReal: in the mixed build a float L would shift every wrapped

@@ -82,6 +82,15 @@ void TimeStepper::rebuild_neighbors() {
   have_forces_ = false;  // a reordering outside invalidates the stored F(t)
 }
 
+void TimeStepper::restore_list(const PosView& x_at_build, long long build_step, bool outdated) {
+  const PosView now = P_.x;
+  P_.x = x_at_build;
+  rebuild_neighbors();
+  P_.x = now;
+  build_step_ = build_step;
+  moved_ = outdated;
+}
+
 void TimeStepper::set_external_force(VecView f) {
   if (f.extent(0) != 0 && static_cast<int>(f.extent(0)) != P_.n)
     throw std::invalid_argument("external force: " + std::to_string(f.extent(0)) + " rows for " +

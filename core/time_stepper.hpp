@@ -108,6 +108,16 @@ class TimeStepper {
   // tables must have discarded their records first (discard_contact_records).
   void rebuild_neighbors();
 
+  // The neighbour list's schedule, for checkpoints: the step at whose
+  // positions the list was built (neighbors().build_positions() holds them)
+  // and whether the last drift left it incomplete for the next step.
+  long long list_build_step() const { return build_step_; }
+  bool list_outdated() const { return moved_; }
+  // A resumed run's list: built from the positions of step build_step, with
+  // the schedule it had, so that the run rebuilds where the uninterrupted one
+  // did (the particles stay where they are). Otherwise as rebuild_neighbors.
+  void restore_list(const PosView& x_at_build, long long build_step, bool outdated);
+
   // A constant external force per particle (N, n x 3), added every step to
   // the explicit forces; a zero-size View (the default) means none. A test
   // and driver facility, e.g. "two spheres pushed together by a force F".

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -54,6 +56,11 @@ void set_from_vector(const View& v, const std::vector<double>& src) {
   Kokkos::deep_copy(v, h);
 }
 std::string backend_name() { return ExecSpace::name(); }
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g s", s);
+  return buf;
+}
 
 // Per-particle rows (`components` values each) moved from index order to
 // particle-id order: out[id(i)] = in[i]. Outputs are written in id order so
@@ -78,6 +85,7 @@ Simulation::Simulation(const Scene& scene, RunOptions opt) : scene_(scene), opt_
   }
   setup_particles();
   ip_ = make_interaction_params(scene_, L_, scene_.particles.radius);
+  check_neighbour_reach(scene_, ip_);
   StepperOptions so;
   so.integrator = scene_.time.integrator == "explicit" ? Integrator::Explicit : Integrator::Implicit;
   so.dt = scene_.time.dt;
@@ -88,6 +96,7 @@ Simulation::Simulation(const Scene& scene, RunOptions opt) : scene_(scene), opt_
   so.implicit_tolerance = scene_.time.implicit_tolerance;
   so.implicit_iterations = scene_.time.implicit_iterations;
   stepper_ = std::make_unique<TimeStepper>(P_, C_, ip_, so);
+  if (const char* kill = std::getenv("COAGFLOW_TEST_KILL_AT_STEP")) kill_at_step_ = std::atoll(kill);
   labels_ = IntView("coagflow::cluster_label", P_.n);
   wall_attached_ = IntView("coagflow::wall_attached", P_.n);
   flow_.prescribed = true;
@@ -96,8 +105,12 @@ Simulation::Simulation(const Scene& scene, RunOptions opt) : scene_(scene), opt_
   if (opt_.resume) {
     restore_checkpoint();
   } else {
-    // A prepared aggregate (positions file) starts with its touching pairs bonded.
-    if (!scene_.scene.positions.empty()) seed_contacts(P_, stepper_->neighbors(), C_, ip_);
+    // A prepared aggregate (positions file) starts with its touching pairs,
+    // and the particles touching the adhesive wall, bonded.
+    if (!scene_.scene.positions.empty()) {
+      seed_contacts(P_, stepper_->neighbors(), C_, ip_);
+      seed_wall_contacts(P_, C_, ip_);
+    }
   }
 }
 
@@ -144,8 +157,8 @@ void Simulation::setup_particles() {
     om(i, 1) = 0;
     om(i, 2) = -0.5 * G;
     rad(i) = cfg.radius[i];
-    m(i) = (4.0 / 3.0) * kPi * std::pow(cfg.radius[i], 3) * rho;
-    I(i) = 0.4 * m(i) * cfg.radius[i] * cfg.radius[i];
+    m(i) = sphere_mass(rad(i), rho);
+    I(i) = sphere_inertia(rad(i), m(i));
     id(i) = i;
   }
   Kokkos::deep_copy(P_.x, x);
@@ -192,6 +205,10 @@ void Simulation::sort_particles() {
   permute_rows(stepper_->external_force(), perm);
   stepper_->rebuild_neighbors();
   ++sorts_;
+}
+
+void Simulation::kill_if_asked() const {
+  if (kill_at_step_ >= 0 && stepper_->steps() >= kill_at_step_) std::raise(SIGKILL);
 }
 
 void Simulation::log(const std::string& line) {
@@ -302,6 +319,7 @@ int Simulation::run() {
           stats_.eta_force_sum += st.upper_wall_force_x;
           ++stats_.eta_samples;
         });
+        kill_if_asked();
         continue;
       }
       // One fluid step's worth of particle steps with the fluid frozen.
@@ -309,6 +327,7 @@ int Simulation::run() {
         if (sort_due(stepper_->steps())) sort_particles();
         if (fluid_) update_flow_at_particles();
         last_ = stepper_->step(flow_);
+        kill_if_asked();
         if (fluid_) {
           // Reaction on the fluid: the drag at the end-of-step velocity, averaged over the sub-steps.
           auto sum = drag_sum_;
@@ -339,7 +358,12 @@ int Simulation::run() {
     status_text = std::string("stopped by the stability guard: ") + e.what();
     log(status_text);
     if (tty) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "coagflow: %s\ncoagflow: the last good checkpoint is kept in %s/checkpoint.h5\n", e.what(), dir.c_str());
+    // Only a checkpoint this run wrote is there (a new run removes old ones).
+    const std::string kept = fs::exists(dir + "/checkpoint.h5")
+                                 ? "the last good checkpoint is kept in " + dir + "/checkpoint.h5"
+                                 : "no checkpoint was written before it (one is written every "
+                                   "output.checkpoint_interval_s of wall-clock time)";
+    std::fprintf(stderr, "coagflow: %s\ncoagflow: %s\n", e.what(), kept.c_str());
   }
   if (tty) std::fprintf(stderr, "\n");
   const double wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -492,6 +516,11 @@ void Simulation::write_checkpoint() {
   d.scalars["stats/eta_force_sum"] = stats_.eta_force_sum;
   d.scalars["stats/eta_samples"] = double(stats_.eta_samples);
   d.scalars["stats/neighbor_builds"] = double(stepper_->neighbors().builds);
+  // The list's schedule: a resumed run rebuilds where this one would.
+  d.real_arrays["neighbors/x_at_build"] = host_vector(stepper_->neighbors().build_positions());
+  d.shapes["neighbors/x_at_build"] = {n, 3};
+  d.scalars["stats/neighbor_build_step"] = double(stepper_->list_build_step());
+  d.scalars["stats/neighbor_list_outdated"] = stepper_->list_outdated() ? 1 : 0;
   io::write_checkpoint(opt_.run_dir + "/checkpoint.h5", d);
 }
 
@@ -503,6 +532,13 @@ void Simulation::restore_checkpoint() {
     if (it == ra.end()) throw std::runtime_error(opt_.run_dir + "/checkpoint.h5: missing array '" + k + "'");
     return it->second;
   };
+  // Time is counted in steps of time.dt: another step would move every
+  // time the run has written (and its output cadence).
+  const double dt_written = d.step > 0 ? d.time / double(d.step) : scene_.time.dt;
+  if (std::fabs(dt_written - scene_.time.dt) > 1e-12 * scene_.time.dt)
+    throw std::invalid_argument(opt_.run_dir + "/checkpoint.h5: written with time.dt = " + seconds_text(dt_written) +
+                                ", the scene has time.dt = " + seconds_text(scene_.time.dt) +
+                                ": a run resumes with the step it was run with (start a new run for another)");
   if (get("particles/x").size() != 3 * static_cast<size_t>(P_.n))
     throw std::runtime_error(opt_.run_dir + "/checkpoint.h5: particle count differs from the scene");
   set_from_vector(P_.x, get("particles/x"));
@@ -533,16 +569,18 @@ void Simulation::restore_checkpoint() {
   set_from_vector(C_.wall_slide, get("contacts/wall_slide"));
   set_from_vector(C_.wall_roll, get("contacts/wall_roll"));
   set_from_vector(C_.wall_twist, get("contacts/wall_twist"));
-  // Masses follow from the radii.
-  auto R = P_.radius;
-  auto m = P_.mass;
-  auto I = P_.inertia;
-  const double rho = scene_.particles.density;
-  Kokkos::parallel_for(
-      "coagflow::restore_mass", Kokkos::RangePolicy<ExecSpace>(0, P_.n), KOKKOS_LAMBDA(int i) {
-        m(i) = Real(4.0 / 3.0 * kPi * rho) * R(i) * R(i) * R(i);
-        I(i) = Real(0.4) * m(i) * R(i) * R(i);
-      });
+  // Masses follow from the radii, as a new run computes them.
+  {
+    auto R = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), P_.radius);
+    auto m = Kokkos::create_mirror_view(P_.mass);
+    auto I = Kokkos::create_mirror_view(P_.inertia);
+    for (int i = 0; i < P_.n; ++i) {
+      m(i) = sphere_mass(R(i), scene_.particles.density);
+      I(i) = sphere_inertia(R(i), m(i));
+    }
+    Kokkos::deep_copy(P_.mass, m);
+    Kokkos::deep_copy(P_.inertia, I);
+  }
   if (fluid_) {
     fluid::FluidState st;
     st.u = get("fluid/u");
@@ -564,7 +602,14 @@ void Simulation::restore_checkpoint() {
   stats_.eta_force_sum = d.scalars.at("stats/eta_force_sum");
   stats_.eta_samples = static_cast<long long>(d.scalars.at("stats/eta_samples"));
   stepper_->set_steps(d.step);
-  stepper_->rebuild_neighbors();
+  if (ra.count("neighbors/x_at_build")) {
+    PosView x_at_build("coagflow::restored_x_at_build", P_.n);
+    set_from_vector(x_at_build, get("neighbors/x_at_build"));
+    stepper_->restore_list(x_at_build, static_cast<long long>(d.scalars.at("stats/neighbor_build_step")),
+                           d.scalars.at("stats/neighbor_list_outdated") != 0);
+  } else {
+    stepper_->rebuild_neighbors();  // a checkpoint without the list's schedule
+  }
   stepper_->neighbors().builds = static_cast<long long>(d.scalars.at("stats/neighbor_builds"));
   stats_.start_step = d.step;
   // Rows and frames written after the checkpoint will be written again.

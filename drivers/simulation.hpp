@@ -88,6 +88,11 @@ class Simulation {
   double last_eta_r_ = 0;
   std::string log_text_;
   long long sorts_ = 0;  // spatial sorts done by this process
+  // Fault injection for the restart tests: the process kills itself with
+  // SIGKILL once a step at or past this one is done (environment variable
+  // COAGFLOW_TEST_KILL_AT_STEP; -1: never).
+  long long kill_at_step_ = -1;
+  void kill_if_asked() const;
 };
 
 }  // namespace coagflow

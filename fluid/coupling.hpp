@@ -6,6 +6,12 @@
 //    around a particle (renormalised over the cells that exist at a wall);
 //  - trilinear interpolation of staggered fields (velocity, vorticity) to
 //    particle centres, using the wall values beyond the last interior row.
+// The two depositions scatter through a Kokkos ScatterView: on a CPU each
+// thread sums into a copy of its own and the copies are added in thread
+// order, so a run gives the same bits every time on a given thread count
+// (atomic additions summed in whatever order the threads came); on a GPU
+// the ScatterView adds atomically, and the bits may differ from run to run.
+#include <Kokkos_ScatterView.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -100,6 +106,7 @@ inline void deposit_gaussian_volume_fraction(const Grid& g, const Particles& P, 
     throw std::invalid_argument("coagflow::fluid: the Gaussian kernel reaches " + std::to_string(reach) +
                                 " cells; at most " + std::to_string(kMaxKernelReach) + " are supported");
   const Real inv_vcell = Real(1.0 / g.cell_volume());
+  auto scatter = Kokkos::Experimental::create_scatter_view(phi);
   Kokkos::parallel_for(
       "coagflow::fluid_deposit_volume_fraction", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int p) {
         const Vec3 xp = load3(x, p);
@@ -110,8 +117,10 @@ inline void deposit_gaussian_volume_fraction(const Grid& g, const Particles& P, 
         sg.for_each_cell([&](int, int, int, Real w) { sum += w; });
         if (!(sum > 0)) return;  // cannot happen for a particle inside the box
         const Real scale = vp * inv_vcell / sum;
-        sg.for_each_cell([&](int i, int j, int k, Real w) { Kokkos::atomic_add(&phi(g.cell(i, j, k)), scale * w); });
+        auto to_phi = scatter.access();
+        sg.for_each_cell([&](int i, int j, int k, Real w) { to_phi(g.cell(i, j, k)) += scale * w; });
       });
+  scatter.contribute_into(phi);
 }
 
 // Cloud-in-cell weights over the 8 cell centres around a point. In y a point
@@ -145,8 +154,10 @@ inline void deposit_cic_reaction(const Grid& g, const Particles& P, const VecVie
   if (P.n == 0) return;
   const PosView x = P.x;
   const Real scale = Real(-double(weight) / g.cell_volume());
+  auto scatter = Kokkos::Experimental::create_scatter_view(force);
   Kokkos::parallel_for(
       "coagflow::fluid_deposit_reaction", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int p) {
+        auto to_force = scatter.access();
         const CicStencil s = cic_stencil(g, load3(x, p));
         const Vec3 f = scale * load3(drag, p);
         for (int a = 0; a < 2; ++a)
@@ -155,9 +166,10 @@ inline void deposit_cic_reaction(const Grid& g, const Particles& P, const VecVie
               const Real wgt = s.wx[a] * s.wy[b] * s.wz[c];
               if (wgt == Real(0)) continue;
               const int n = g.cell(s.i[a], s.j[b], s.k[c]);
-              for (int d = 0; d < 3; ++d) Kokkos::atomic_add(&force(n, d), wgt * f[d]);
+              for (int d = 0; d < 3; ++d) to_force(n, d) += wgt * f[d];
             }
       });
+  scatter.contribute_into(force);
 }
 
 // Where a point falls between two nodes of one axis: the node indices (lo,

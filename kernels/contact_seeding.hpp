@@ -1,7 +1,8 @@
 #pragma once
 // Bonds for a prepared aggregate read from a positions file: pairs that
 // touch (surface gap below the JKR break distance deltaC) start in contact,
-// with relaxed springs. Each particle fills only its own slots.
+// with relaxed springs, and so do particles touching the adhesive lower wall
+// (gap below the wall's deltaC). Each particle fills only its own slots.
 #include "core/contacts.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
@@ -46,6 +47,28 @@ inline int seed_contacts(const Particles& P, const NeighborList& nl, ContactStor
     write_back_contact_records(C);
     load_contact_records(C, nl.offsets, nl.neighbors);
   }
+  return bonds;
+}
+
+// The adhesive lower wall's bonds; returns their number (0 for a repulsive
+// wall, which holds no contacts). gamma_w = 0 (Hertz) bonds only overlaps.
+inline int seed_wall_contacts(const Particles& P, ContactStore& C, const InteractionParams& ip) {
+  if (!ip.wall.lower_adhesive) return 0;
+  auto x = P.x;
+  auto R = P.radius;
+  auto contact = C.wall_contact;
+  const WallLawParams wp = ip.wall;
+  int bonds = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::seed_wall_contacts", Kokkos::RangePolicy<ExecSpace>(0, P.n),
+      KOKKOS_LAMBDA(int i, int& count) {
+        const Real gap = Real(x(i, 1)) - R(i);
+        const Real reach = wp.surface_energy > 0 ? law::jkr_scales(wp.surface_energy, R(i), wp.Estar).deltaC : Real(0);
+        if (gap >= reach || contact(i) != 0) return;
+        contact(i) = 1;
+        ++count;
+      },
+      bonds);
   return bonds;
 }
 

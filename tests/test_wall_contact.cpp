@@ -13,6 +13,7 @@
 #include <cmath>
 #include <vector>
 
+#include "kernels/contact_seeding.hpp"
 #include "kernels/hydration.hpp"
 #include "kernels/jkr.hpp"
 #include "kernels/vdw.hpp"
@@ -166,6 +167,27 @@ TEST(WallContact, AdhesiveWallWithoutSurfaceEnergyIsHertz) {
   const double attraction = -law::vdw_pw_force(scene.particles.min_gap_no_adhesion, kR, scene.walls.hamaker);
   const double delta = std::pow(3 * attraction / (4 * sys->ip.wall.Estar * std::sqrt(kR)), 2.0 / 3.0);
   EXPECT_NEAR(kR - y, delta, 0.005 * delta);
+}
+
+// A prepared configuration (seed_wall_contacts, as for a positions file)
+// starts attached to the adhesive wall where a particle lies within the
+// wall's JKR break distance deltaC of it, and not farther; a repulsive wall
+// holds no contacts.
+TEST(WallContact, PreparedParticlesTouchingTheAdhesiveWallStartAttached) {
+  Scene scene = wall_scene("adhesive");
+  const double L = kL;
+  auto probe = particle_on_wall(scene, 0, kDt);
+  const double dC = wall_scales(*probe).deltaC;
+  const std::vector<double> gaps = {-1e-12, 0.0, 0.5 * dC, 0.99 * dC, 1.01 * dC, 3 * dC};
+  std::vector<double> x;
+  for (size_t k = 0; k < gaps.size(); ++k) x.insert(x.end(), {(k + 0.5) * L / gaps.size(), kR + gaps[k], 0.5 * L});
+  auto sys = testing::make_system(scene, x, {}, {}, {}, L);
+  EXPECT_EQ(seed_wall_contacts(sys->P, sys->C, sys->ip), 4);
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), sys->C.wall_contact);
+  for (size_t k = 0; k < gaps.size(); ++k) EXPECT_EQ(h(k), gaps[k] < dC ? 1 : 0) << "gap " << gaps[k] / dC << " deltaC";
+  EXPECT_EQ(seed_wall_contacts(sys->P, sys->C, sys->ip), 0) << "the bonds are made once";
+  auto repulsive = testing::make_system(wall_scene("repulsive"), x, {}, {}, {}, L);
+  EXPECT_EQ(seed_wall_contacts(repulsive->P, repulsive->C, repulsive->ip), 0);
 }
 
 // Repulsive wall: pressed on with F_n, the particle rests where the
