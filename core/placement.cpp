@@ -17,7 +17,9 @@ struct HostCellHash {
   int nc;
   std::unordered_map<long long, std::vector<int>> cells;
   HostCellHash(double L_, double cell_) : L(L_) {
-    nc = std::max(1, static_cast<int>(std::floor(L_ / cell_)));
+    // At most 2^20 cells a side: the cells live in a hash map, but their
+    // keys must fit a long long.
+    nc = std::max(1, static_cast<int>(std::min(std::floor(L_ / cell_), double(1 << 20))));
     cell = L_ / nc;
   }
   int coord(double p) const { return std::min(nc - 1, std::max(0, static_cast<int>(p / cell))); }
@@ -68,10 +70,13 @@ HostConfiguration random_placement(const PlacementRequest& req) {
   for (int i = 0; i < req.n; ++i) {
     const double Ri = c.radius[i];
     const double ylo = Ri + req.min_gap, yhi = req.L - Ri - req.min_gap;
-    if (yhi <= ylo) throw std::runtime_error("the box is too small for one particle between the walls");
+    if (yhi <= ylo)
+      throw std::invalid_argument("the box (L = " + std::to_string(req.L) + " m) has no room for a particle of radius " +
+                                  std::to_string(Ri) + " m between the walls with scene.min_gap = " +
+                                  std::to_string(req.min_gap) + " m: lower scene.min_gap or raise the box");
     for (;;) {
       if (++tries > max_tries)
-        throw std::runtime_error("random placement failed after " + std::to_string(max_tries) + " tries with " +
+        throw std::invalid_argument("random placement failed after " + std::to_string(max_tries) + " tries with " +
                                  std::to_string(i) + " of " + std::to_string(req.n) +
                                  " particles placed: lower scene.volume_fraction or scene.min_gap");
       double* p = &c.x[3 * static_cast<size_t>(i)];
@@ -97,7 +102,7 @@ HostConfiguration random_placement(const PlacementRequest& req) {
 
 HostConfiguration read_positions_csv(const std::string& path, double radius) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open positions file");
+  if (!in) throw std::invalid_argument(path + ": cannot open positions file");
   HostConfiguration c;
   std::string line;
   int lineno = 0, columns = -1;
@@ -119,19 +124,19 @@ HostConfiguration read_positions_csv(const std::string& path, double radius) {
     }
     if (!numeric) {
       if (c.radius.empty() && columns < 0) continue;  // header line
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": not a number in '" + line + "'");
+      throw std::invalid_argument(path + ":" + std::to_string(lineno) + ": not a number in '" + line + "'");
     }
     if (vals.size() != 3 && vals.size() != 6)
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected 3 (x,y,z) or 6 (x,y,z,vx,vy,vz) columns, got " +
+      throw std::invalid_argument(path + ":" + std::to_string(lineno) + ": expected 3 (x,y,z) or 6 (x,y,z,vx,vy,vz) columns, got " +
                                std::to_string(vals.size()));
     if (columns < 0) columns = static_cast<int>(vals.size());
     if (static_cast<int>(vals.size()) != columns)
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": column count changed from " + std::to_string(columns));
+      throw std::invalid_argument(path + ":" + std::to_string(lineno) + ": column count changed from " + std::to_string(columns));
     for (int k = 0; k < 3; ++k) c.x.push_back(vals[k]);
     for (int k = 0; k < 3; ++k) c.v.push_back(columns == 6 ? vals[3 + k] : 0.0);
     c.radius.push_back(radius);
   }
-  if (c.radius.empty()) throw std::runtime_error(path + ": no particles in positions file");
+  if (c.radius.empty()) throw std::invalid_argument(path + ": no particles in positions file");
   c.has_velocity = columns == 6;
   return c;
 }

@@ -28,7 +28,8 @@ HostConfiguration random_placement(const PlacementRequest& req);
 
 // CSV with columns x,y,z[,vx,vy,vz] in SI, one particle a line, an optional
 // header line. Radii are set to `radius`. Throws std::runtime_error with the
-// line number on malformed input; `validate_configuration` checks the box.
+// line number on malformed input (std::invalid_argument, as for a failed
+// random placement); `validate_configuration` checks the box.
 HostConfiguration read_positions_csv(const std::string& path, double radius);
 
 // Every particle inside the box (x, z in [0, L), R <= y <= L - R up to

@@ -43,6 +43,7 @@ struct WallSection {
   std::string lower = "repulsive"; // walls.lower: "repulsive" or "adhesive"
   double hydration_F0 = 2e8;       // walls.hydration_F0, N m^-2
   double hydration_delta0 = 3e-10; // walls.hydration_delta0, m
+  double hydration_cutoff = 1e-6;  // walls.hydration_cutoff, relative force threshold of the hydration cut-off [choice]
   double surface_energy = 1.0e-4;  // walls.surface_energy, gamma_w, J m^-2
   double hamaker = 1.3e-20;        // walls.hamaker, A_pw, J
   double young_modulus = 1.6e9;    // walls.young_modulus, Pa

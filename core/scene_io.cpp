@@ -70,6 +70,7 @@ const Key kKeys[] = {
     {"walls", "lower", Kind::Text, COAGFLOW_FIELD(walls, lower), "\"repulsive\" or \"adhesive\""},
     {"walls", "hydration_F0", Kind::Real, COAGFLOW_FIELD(walls, hydration_F0), "F0, N m^-2"},
     {"walls", "hydration_delta0", Kind::Real, COAGFLOW_FIELD(walls, hydration_delta0), "delta0, m"},
+    {"walls", "hydration_cutoff", Kind::Real, COAGFLOW_FIELD(walls, hydration_cutoff), "relative hydration force cut-off [choice]"},
     {"walls", "surface_energy", Kind::Real, COAGFLOW_FIELD(walls, surface_energy), "gamma_w, J m^-2 (adhesive wall)"},
     {"walls", "hamaker", Kind::Real, COAGFLOW_FIELD(walls, hamaker), "A_pw, J (adhesive wall)"},
     {"walls", "young_modulus", Kind::Real, COAGFLOW_FIELD(walls, young_modulus), "E_w, Pa"},
@@ -534,7 +535,8 @@ void validate(const Scene& s, const Context& ctx) {
   const auto& p = s.particles;
   c.integer(sc.n_particles >= 1 && sc.n_particles <= 100000000, "scene.n_particles", sc.n_particles,
             "must be from 1 to 1e8");
-  c.real(p.radius > 0, "particles.radius", p.radius, "must be > 0 m");
+  c.real(p.radius > 0 && p.radius <= 1e-3, "particles.radius", p.radius,
+         "must be in (0, 1e-3] m (colloidal particles; larger ones are not modelled)");
   c.real(sc.min_gap >= 0, "scene.min_gap", sc.min_gap, "must be >= 0 (units of Rp)");
   c.real(sc.box >= 0, "scene.box", sc.box, "must be >= 0 m (0 = from n_particles and volume_fraction)");
   if (sc.box > 0) {
@@ -552,6 +554,12 @@ void validate(const Scene& s, const Context& ctx) {
   }
   c.real(sc.volume_fraction > 0 && sc.volume_fraction <= 0.64, "scene.volume_fraction", sc.volume_fraction,
          "must be in (0, 0.64] (random close packing; random placement above ~0.5 may fail)");
+  if (sc.box == 0) {
+    const double L = box_length(s);
+    c.real(std::isfinite(L) && L >= 2 * (1 + sc.min_gap) * p.radius, "scene.min_gap", sc.min_gap,
+           "leaves no room between the walls of the box L = " + format_real(L) +
+               " m from scene.n_particles and scene.volume_fraction: box >= 2 (1 + scene.min_gap) particles.radius");
+  }
   c.integer(sc.seed >= 0, "scene.seed", sc.seed, "must be >= 0");
   if (!sc.positions.empty()) {
     std::error_code ec;
@@ -589,6 +597,8 @@ void validate(const Scene& s, const Context& ctx) {
          "must be \"repulsive\" or \"adhesive\"");
   c.real(w.hydration_F0 >= 0, "walls.hydration_F0", w.hydration_F0, "must be >= 0 N m^-2");
   c.real(w.hydration_delta0 > 0, "walls.hydration_delta0", w.hydration_delta0, "must be > 0 m");
+  c.real(w.hydration_cutoff > 0 && w.hydration_cutoff <= 0.1, "walls.hydration_cutoff", w.hydration_cutoff,
+         "must be in (0, 0.1]");
   c.real(w.surface_energy >= 0, "walls.surface_energy", w.surface_energy, "must be >= 0 J m^-2");
   c.real(w.hamaker >= 0, "walls.hamaker", w.hamaker, "must be >= 0 J");
   c.real(w.young_modulus > 0, "walls.young_modulus", w.young_modulus, "must be > 0 Pa");
@@ -606,8 +616,12 @@ void validate(const Scene& s, const Context& ctx) {
     const double L = box_length(s);
     const double cells = std::floor(L / (f.cell_size * p.radius));
     c.real(cells >= 4, "flow.cell_size", f.cell_size,
-           "gives " + std::to_string(static_cast<long long>(cells)) + " grid cells per side (floor(L / (cell_size Rp)), L = " + format_real(L) +
+           "gives " + format_real(cells) + " grid cells per side (floor(L / (cell_size Rp)), L = " + format_real(L) +
                " m); need >= 4: use cell_size <= " + format_real(L / (4 * p.radius)) + " or a larger box");
+    // The two-way fluid's grid: 512^3 cells hold ~30 GB of fields.
+    c.real(f.coupling != "two-way" || cells <= 512, "flow.cell_size", f.cell_size,
+           "gives " + format_real(cells) + " grid cells per side (L = " + format_real(L) +
+               " m); at most 512 are supported: use cell_size >= " + format_real(L / (512 * p.radius)));
   }
   c.real(f.kernel_width > 0 && f.kernel_width <= 3.5, "flow.kernel_width", f.kernel_width,
          "must be in (0, 3.5] (units of the cell edge; a wider 3-sigma kernel reaches beyond the 12 cells "

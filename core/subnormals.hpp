@@ -13,6 +13,8 @@
 #include <xmmintrin.h>
 #endif
 
+#include <Kokkos_Core.hpp>
+
 namespace coagflow {
 
 inline void flush_subnormals_to_zero() {
@@ -22,6 +24,21 @@ inline void flush_subnormals_to_zero() {
   // scene reader must still see a subnormal value as the positive number it is.
   _mm_setcsr(_mm_getcsr() | 0x8000);
 #endif
+}
+
+// After Kokkos::initialize: products whose exact value is subnormal, 64 on
+// each host thread, that came out nonzero (0: every thread flushes). The
+// factors come from a View so that the compiler cannot fold them.
+inline int host_subnormal_products_kept() {
+  using Host = Kokkos::DefaultHostExecutionSpace;
+  Kokkos::View<double[2], Kokkos::HostSpace> factors("coagflow::subnormal_factors");
+  factors(0) = 1e-300;
+  factors(1) = 1e-10;  // 1e-310 < 2.2e-308, the smallest normal double
+  int kept = 0;
+  Kokkos::parallel_reduce(
+      "coagflow::subnormal_products", Kokkos::RangePolicy<Host>(0, 64 * Host().concurrency()),
+      KOKKOS_LAMBDA(int, int& count) { count += factors(0) * factors(1) != 0.0; }, kept);
+  return kept;
 }
 
 }  // namespace coagflow

@@ -6,7 +6,9 @@
 #include <sstream>
 
 #include "core/derived.hpp"
+#include "core/layout.hpp"
 #include "core/scene_io.hpp"
+#include "core/subnormals.hpp"
 #include "core/time_stepper.hpp"
 #include "core/types.hpp"
 #include "drivers/simulation.hpp"
@@ -32,17 +34,44 @@ std::string version_text() {
 #ifdef KOKKOS_ENABLE_CUDA
   out << " CUDA";
 #endif
-  out << "\nprecision " << kPrecisionName << "\n";
+  out << "\nprecision " << kPrecisionName << ", kernel layout " << kLayoutName << "\n";
+  const int kept = host_subnormal_products_kept();
+  out << "subnormal results: "
+      << (kept == 0 ? "flushed to zero on every host thread" : std::to_string(kept) + " of the probes kept (not flushed)")
+      << "\n";
   return out.str();
 }
 
+// `coagflow check SWEEP.toml`: every point of the sweep is a valid scene.
+static int check_sweep(const std::string& sweep_path) {
+  try {
+    const SweepPlan plan = read_sweep(sweep_path);
+    std::printf("%s: valid sweep of %zu points\n", sweep_path.c_str(), plan.points.size());
+    for (const SweepPoint& p : plan.points) std::printf("  %s\n", p.name.c_str());
+    return 0;
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "coagflow: %s: %s\n", sweep_path.c_str(), e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 2;
+  }
+}
+
 int command_check(const std::string& scene_path, const std::vector<std::string>& overrides) {
+  if (is_sweep_file(scene_path)) {
+    if (overrides.empty()) return check_sweep(scene_path);
+    std::fprintf(stderr, "coagflow: %s is a sweep file: --set applies to scene files (a sweep's [set] table "
+                 "holds the overrides of its points)\n", scene_path.c_str());
+    return 2;
+  }
   try {
     const Scene s = load_scene(scene_path, overrides);
+    const InteractionParams ip = make_interaction_params(s, box_length(s), s.particles.radius);
+    check_neighbour_reach(s, ip);
     const DerivedScales d = derive_scales(s);
     std::printf("%s: valid scene\n%s", scene_path.c_str(), format_scales(d).c_str());
     for (const std::string& warning : scene_warnings(s, d)) std::printf("%s\n", warning.c_str());
-    const InteractionParams ip = make_interaction_params(s, box_length(s), s.particles.radius);
     std::printf("interaction cut-offs:\n"
                 "  DLVO join gap h0 (pair)            %.4g m\n"
                 "  DLVO cut-off gap (pair)             %.4g m  (centre distance %.3f Rp)\n"
@@ -60,6 +89,9 @@ int command_check(const std::string& scene_path, const std::vector<std::string>&
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "coagflow: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {  // the interaction set-up's scene errors
+    std::fprintf(stderr, "coagflow: %s: %s\n", scene_path.c_str(), e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "coagflow: %s\n", e.what());

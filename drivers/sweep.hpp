@@ -30,8 +30,13 @@ struct SweepPlan {
   std::vector<SweepPoint> points;
 };
 
-// Throws std::invalid_argument naming the file and key on bad input.
+// Throws std::invalid_argument naming the file and key on bad input (a
+// SceneError for a point's bad scene key), before anything runs.
 SweepPlan read_sweep(const std::string& path);
+// A TOML file whose top level holds a sweep's keys (base, mode, [set],
+// [vary]) rather than a scene's sections; false for a file that does not
+// parse (the scene reader then says why).
+bool is_sweep_file(const std::string& path);
 int run_sweep(const std::string& path, std::string out_dir, bool force);
 
 }  // namespace coagflow

@@ -42,6 +42,18 @@ std::string folder_name(const std::vector<std::pair<std::string, std::string>>& 
 
 }  // namespace
 
+bool is_sweep_file(const std::string& path) {
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+  for (const char* key : {"base", "mode", "set", "vary"})
+    if (t.contains(key)) return true;
+  return false;
+}
+
 SweepPlan read_sweep(const std::string& path) {
   toml::table t;
   try {

@@ -2,11 +2,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "kernels/dlvo_join.hpp"
 #include "kernels/jkr.hpp"
 
 namespace coagflow {
+
+namespace {
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+// A solve for a join gap h0 that found no root: a scene error naming `keys`.
+template <class Solve>
+double join_gap(Solve&& solve, const std::string& keys) {
+  try {
+    return solve();
+  } catch (const std::runtime_error&) {
+    throw std::invalid_argument(keys + ": no gap h0 joins van der Waals to the JKR contact (F_vdW(h0) + F_el(0) = "
+                                "-(8/9) F_C has no root a double can hold): these values lie far outside any "
+                                "colloid's (docs/scenes.md gives the defaults)");
+  }
+}
+}  // namespace
 
 InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   InteractionParams ip;
@@ -28,7 +50,15 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   pp.twisting = p.twisting;
   pp.friction = p.friction;
   pp.rolling_angle = p.rolling_angle;
-  pp.h0 = pp.adhesive ? law::solve_h0_pair(R, R, p.hamaker, pp.double_layer, p.surface_energy, pp.Estar)
+  pp.h0 = pp.adhesive ? join_gap([&] { return law::solve_h0_pair(R, R, p.hamaker, pp.double_layer, p.surface_energy,
+                                                                  pp.Estar); },
+                                  "keys 'particles.hamaker' = " + number(p.hamaker) + ", 'particles.surface_energy' = " +
+                                      number(p.surface_energy) + ", 'particles.young_modulus' = " +
+                                      number(p.young_modulus) + " and the double layer's 'particles.surface_potential' = " +
+                                      number(p.surface_potential) + ", 'particles.debye_length' = " +
+                                      number(p.debye_length) + " (or 'particles.ionic_strength' = " +
+                                      number(p.ionic_strength) + "), 'particles.relative_permittivity' = " +
+                                      number(p.relative_permittivity))
                       : p.min_gap_no_adhesion;
   if (pp.adhesive) {
     // The same expression as the pair kernel's R* = Ra Rb / (Ra + Rb), so the
@@ -44,14 +74,20 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   WallLawParams& wp = ip.wall;
   wp.lower_adhesive = w.lower == "adhesive";
   wp.hydration = law::HydrationParams{Real(w.hydration_F0), Real(w.hydration_delta0)};
-  // Hydration decays as e^{-H/delta0}: cut where it falls to the DLVO threshold.
-  wp.hydration_cutoff_gap = w.hydration_delta0 * std::log(1.0 / p.dlvo_cutoff);
+  // Hydration decays as e^{-H/delta0}: cut where it falls to its own
+  // threshold of its contact value F(0), so that the DLVO knob
+  // (particles.dlvo_cutoff, which `fast` raises) leaves the wall alone.
+  wp.hydration_cutoff_gap = w.hydration_delta0 * std::log(1.0 / w.hydration_cutoff);
   wp.hamaker = w.hamaker;
   wp.surface_energy = w.surface_energy;
   wp.Estar = law::effective_young(p.young_modulus, p.poisson_ratio, w.young_modulus, w.poisson_ratio);
   wp.Gstar = law::effective_shear(p.young_modulus, p.poisson_ratio, w.young_modulus, w.poisson_ratio);
   if (wp.lower_adhesive) {
-    wp.h0 = w.surface_energy > 0 ? law::solve_h0_wall(R, w.hamaker, w.surface_energy, wp.Estar) : p.min_gap_no_adhesion;
+    wp.h0 = w.surface_energy > 0
+                ? join_gap([&] { return law::solve_h0_wall(R, w.hamaker, w.surface_energy, wp.Estar); },
+                           "keys 'walls.hamaker' = " + number(w.hamaker) + ", 'walls.surface_energy' = " +
+                               number(w.surface_energy) + ", 'walls.young_modulus' = " + number(w.young_modulus))
+                : p.min_gap_no_adhesion;
     wp.dlvo_cutoff_gap = w.hamaker > 0 ? law::dlvo_cutoff_gap_wall(R, w.hamaker, wp.h0, p.dlvo_cutoff) : 0.0;
   }
   wp.wall_speed = s.flow.shear_rate * L;
@@ -80,6 +116,32 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   if (ip.lubrication) wall_reach = std::max(wall_reach, s.lubrication.eps_out * R * (s.scene.radius_spread > 0 ? 2.0 : 1.0));
   ip.wall_reach_gap = 1.01 * wall_reach;
   return ip;
+}
+
+void check_neighbour_reach(const Scene& s, const InteractionParams& ip) {
+  const double R = s.particles.radius, L = ip.box;
+  const double rmax = R * (1.0 + 2.0 * s.scene.radius_spread);  // placement clamps radii near there
+  const double list = 2 * rmax + ip.pair_reach_gap + s.time.skin * R;
+  if (list <= 0.5 * L) return;
+  // Which law sets the reach (make_interaction_params takes the largest).
+  const auto& p = s.particles;
+  const double lubrication = ip.lubrication ? s.lubrication.eps_out * R * (1.0 + 2.0 * s.scene.radius_spread) : 0.0;
+  const double dlvo = ip.pair.dlvo_cutoff_gap;
+  std::string what;
+  if (ip.pair_reach_gap > 1.000001 * std::max(dlvo, lubrication))
+    what = "key 'particles.surface_energy' = " + number(p.surface_energy) + " (with 'particles.young_modulus' = " +
+           number(p.young_modulus) + ") gives the JKR break distance a reach of " + number(ip.pair_reach_gap) + " m";
+  else if (dlvo >= lubrication)
+    what = "key 'particles.dlvo_cutoff' = " + number(p.dlvo_cutoff) + " (with 'particles.hamaker' = " +
+           number(p.hamaker) + ", 'particles.surface_potential' = " + number(p.surface_potential) +
+           ", 'particles.debye_length' = " + number(p.debye_length) + ") cuts DLVO off at a gap of " +
+           number(ip.pair.dlvo_cutoff_gap) + " m";
+  else
+    what = "key 'lubrication.eps_out' = " + number(s.lubrication.eps_out) + " gives the lubrication a reach of " +
+           number(lubrication) + " m";
+  throw std::invalid_argument(what + ", so the neighbour list reaches 2 Rp + that + time.skin Rp = " + number(list) +
+                              " m, more than half the box (L = " + number(L) +
+                              " m): lower it, or enlarge the box (scene.n_particles, scene.box)");
 }
 
 }  // namespace coagflow

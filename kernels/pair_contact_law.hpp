@@ -10,6 +10,7 @@
 // of contacts in one vector loop (kernels/pair_forces.hpp): the same
 // function either way, so both give the same bits.
 #include "core/vec3.hpp"
+#include "kernels/electrostatic.hpp"
 #include "kernels/interaction_params.hpp"
 #include "kernels/jkr.hpp"
 #include "kernels/tangential.hpp"
@@ -72,7 +73,11 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Rea
   const JkrContact ec =
       adhesive ? jkr_contact_from_root(root, js) : elastic_contact(overlap, false, js, Rstar, pp.Estar);
   Fn += ec.force;
+  // A Hertz contact (no adhesion) keeps DLVO on as outside contact, at the
+  // clamped gaps (van der Waals at h_min, the double layer at 0), so the
+  // normal force is continuous when the contact forms and breaks.
   if (!kFull && !pp.adhesive && pp.hamaker > 0) Fn += vdw_pp_force(math::max(-overlap, pp.h0), Ra, Rb, pp.hamaker);
+  if (!kFull && !pp.adhesive && pp.double_layer_on) Fn += edl_force(Real(0), Rstar, pp.double_layer);
   const Real mstar = ma * mb / (ma + mb);
   Real etaN = 0;
   if (kFull || pp.damping)

@@ -15,3 +15,45 @@ endforeach()
 if(TARGET coagflow AND TARGET test_cli_run)
   add_dependencies(test_cli_run coagflow)
 endif()
+# Checks written in Python (numpy, h5py): they run the program and read its
+# run folder with readers of their own. The interpreter must have numpy and
+# h5py (Debian's python3-numpy and python3-h5py, from scripts/setup.sh): a
+# python3 ahead in PATH (pyenv, a virtual environment) may lack them.
+if(TARGET coagflow)
+  set(COAGFLOW_PYTHON "" CACHE FILEPATH "python3 with numpy and h5py, for the script tests")
+  if(NOT COAGFLOW_PYTHON)
+    find_program(COAGFLOW_PYTHON_IN_PATH NAMES python3)
+    foreach(candidate ${COAGFLOW_PYTHON_IN_PATH} /usr/bin/python3)
+      execute_process(COMMAND ${candidate} -c "import numpy, h5py, tomllib" RESULT_VARIABLE no_modules
+                      OUTPUT_QUIET ERROR_QUIET)
+      if(no_modules EQUAL 0)
+        set(COAGFLOW_PYTHON ${candidate} CACHE FILEPATH "python3 with numpy and h5py, for the script tests" FORCE)
+        break()
+      endif()
+    endforeach()
+  endif()
+  if(NOT COAGFLOW_PYTHON)
+    message(FATAL_ERROR "no python3 (3.11 or newer) with numpy and h5py for the script tests: run scripts/setup.sh, "
+                        "or pass -DCOAGFLOW_PYTHON=/path/to/python3, or -DCOAGFLOW_BUILD_TESTS=OFF")
+  endif()
+  set(COAGFLOW_SCRIPT_TESTS
+      "ClusterCounts.MatchABruteForceReferenceFromTheSnapshots=cluster_reference.py"
+      "Summary.RecomputedFromTheTimeSeries=summary_reference.py"
+      "SceneFuzz.EveryMutatedSceneEndsAsTheInterfaceSays=scene_fuzz.py")
+  # A device-layout build (COAGFLOW_DEVICE_LAYOUT, core/layout.hpp) checks
+  # that it gives the host layout's bits, against the host-layout build in
+  # COAGFLOW_REFERENCE_BUILD (the device-layout preset names build/openmp).
+  set(COAGFLOW_REFERENCE_BUILD "" CACHE PATH "A host-layout build folder for the layout comparison test")
+  foreach(entry ${COAGFLOW_SCRIPT_TESTS})
+    string(REPLACE "=" ";" parts ${entry})
+    list(GET parts 0 name)
+    list(GET parts 1 script)
+    add_test(NAME ${name} COMMAND ${COAGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:coagflow>
+                                  ${CMAKE_CURRENT_BINARY_DIR}/script_work/${name})
+  endforeach()
+  if(COAGFLOW_DEVICE_LAYOUT AND COAGFLOW_REFERENCE_BUILD)
+    add_test(NAME Layouts.DeviceLayoutGivesTheHostLayoutsBits
+             COMMAND ${COAGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layouts_agree.py $<TARGET_FILE:coagflow>
+                     ${COAGFLOW_REFERENCE_BUILD}/coagflow ${CMAKE_CURRENT_BINARY_DIR}/script_work/layouts_agree)
+  endif()
+endif()

@@ -1,46 +1,33 @@
 // End to end through the `coagflow` program: a run folder with every file,
-// exit codes for bad input, no overwrite without --force, and a resumed run
-// that ends in exactly the state of an uninterrupted one.
+// exit codes for bad input and for an unstable run, no overwrite without
+// --force, resumed runs (a stopped one, and a two-way one killed within a
+// fluid step) that end in exactly the state of an uninterrupted one, every
+// shipped scene and sweep file valid, subnormals flushed.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
+#include "drivers/checkpoint.hpp"
 #include "snapshot_reader.hpp"
+#include "tests/cli_support.hpp"
 
 namespace fs = std::filesystem;
+using coagflow::testing::read_file;
+using coagflow::testing::run_coagflow;
+using coagflow::testing::work_dir;
+using coagflow::testing::write_scene;
 
 namespace {
 
-const std::string kBin = std::string(COAGFLOW_BINARY_DIR) + "/coagflow";
-// Each test has a folder of its own, so that `ctest -j` can run them side by side.
-std::string work_dir() {
-  return std::string(COAGFLOW_BINARY_DIR) + "/test_cli_work/" +
-         ::testing::UnitTest::GetInstance()->current_test_info()->name();
-}
-
-int run(const std::string& args, std::string* err = nullptr) {
-  const std::string errfile = work_dir() + "/stderr.txt";
-  const int rc = std::system((kBin + " " + args + " > " + work_dir() + "/stdout.txt 2> " + errfile).c_str());
-  if (err) {
-    std::ifstream in(errfile);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *err = ss.str();
-  }
-  return WEXITSTATUS(rc);
-}
-
-std::string write_scene(const std::string& name, const std::string& text) {
-  const std::string path = work_dir() + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+int run(const std::string& args, std::string* err = nullptr) { return run_coagflow(args, err); }
 
 const char* kSmallScene = R"(
 [scene]
@@ -56,14 +43,24 @@ interval_tGphi = 0.002
 snapshot_interval_tGphi = 0.005
 )";
 
+using Cli = coagflow::testing::CliTest;
 
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    fs::remove_all(work_dir());
-    fs::create_directories(work_dir());
-  }
-};
+// What differs between two checkpoints, compared to the bit ("" if nothing;
+// the wall-clock statistics are not in a checkpoint).
+std::string checkpoint_differences(const std::string& a_path, const std::string& b_path) {
+  const coagflow::io::CheckpointData a = coagflow::io::read_checkpoint(a_path);
+  const coagflow::io::CheckpointData b = coagflow::io::read_checkpoint(b_path);
+  std::string found;
+  if (a.step != b.step || a.time != b.time) found += "step or time; ";
+  if (a.scene_toml != b.scene_toml) found += "scene; ";
+  if (a.scalars != b.scalars) found += "scalars; ";
+  for (const auto& [name, values] : a.real_arrays)
+    if (!b.real_arrays.count(name) || values.size() != b.real_arrays.at(name).size() ||
+        std::memcmp(values.data(), b.real_arrays.at(name).data(), values.size() * sizeof(double)) != 0)
+      found += name + "; ";
+  if (a.int_arrays != b.int_arrays) found += "integer arrays; ";
+  return found;
+}
 
 }  // namespace
 
@@ -146,20 +143,87 @@ TEST_F(Cli, ResumedRunEndsInTheStateOfAnUninterruptedOne) {
 }
 
 // The shipped scene files (quickstart, presets, the paper's base scenes) stay
-// valid as the keys evolve; sweep files (a `base = ...` line) are run by
-// `coagflow sweep` and checked through their base scene.
-TEST_F(Cli, EveryShippedSceneFileChecks) {
-  int checked = 0;
+// valid as the keys evolve, and so does every point of every shipped sweep
+// file (a file with a sweep's keys: `coagflow check` validates its points).
+TEST_F(Cli, EveryShippedSceneAndSweepFileChecks) {
+  int scenes = 0, sweeps = 0;
   for (const auto& entry : fs::recursive_directory_iterator(std::string(COAGFLOW_SOURCE_DIR) + "/examples")) {
     if (entry.path().extension() != ".toml") continue;
-    std::ifstream in(entry.path());
-    std::string line;
-    bool sweep = false;
-    while (std::getline(in, line)) sweep = sweep || line.rfind("base =", 0) == 0;
-    if (sweep) continue;
-    std::string err;
-    EXPECT_EQ(run("check " + entry.path().string(), &err), 0) << entry.path() << ": " << err;
-    ++checked;
+    std::string err, out;
+    EXPECT_EQ(run_coagflow("check " + entry.path().string(), &err, &out), 0) << entry.path() << ": " << err;
+    if (out.find("valid sweep of") != std::string::npos) ++sweeps;
+    else if (out.find("valid scene") != std::string::npos) ++scenes;
+    else ADD_FAILURE() << entry.path() << ": neither a valid scene nor a valid sweep:\n" << out;
   }
-  EXPECT_GE(checked, 5);  // quickstart, three presets, the paper's base scenes
+  EXPECT_GE(scenes, 5);   // quickstart, three presets, the paper's base scenes
+  EXPECT_GE(sweeps, 17);  // the paper's studies, full size and CPU-sized
+}
+
+// A scene that validates but blows up (the explicit step 8 times its
+// hydration bound, no lubrication): exit 3, the guard's message with what to
+// change, a run folder whose summary says so.
+TEST_F(Cli, AnUnstableRunStopsWithExitCode3AndAdvice) {
+  const std::string scene = write_scene("small.toml", kSmallScene);
+  const std::string args = "run " + scene + " -o " + work_dir() + "/u.run --set time.integrator=\"explicit\"" +
+                           " --set lubrication.enabled=false --set time.dt=5e-9 --set time.max_steps=2000";
+  std::string err;
+  ASSERT_EQ(run(args, &err), 3) << err;
+  EXPECT_NE(err.find("unstable run: particle"), std::string::npos) << err;
+  EXPECT_NE(err.find("Reduce time.dt (now 5e-09 s)"), std::string::npos) << err;
+  EXPECT_NE(err.find("`coagflow check` prints the largest stable step"), std::string::npos) << err;
+  EXPECT_NE(err.find("no checkpoint was written"), std::string::npos) << "none is there to keep: " << err;
+  const std::string summary = read_file(work_dir() + "/u.run/summary.json");
+  EXPECT_NE(summary.find("\"status\": \"stopped by the stability guard: unstable run"), std::string::npos) << summary;
+  // With a checkpoint written before the blow-up, the message points at it.
+  ASSERT_EQ(run(args + " --force --set output.checkpoint_interval_s=1e-9", &err), 3) << err;
+  EXPECT_NE(err.find("the last good checkpoint is kept in " + work_dir() + "/u.run/checkpoint.h5"),
+            std::string::npos) << err;
+  // And a resume with another time.dt is refused: time is counted in steps.
+  EXPECT_EQ(run("resume " + work_dir() + "/u.run --set time.dt=1e-10", &err), 2);
+  EXPECT_NE(err.find("written with time.dt = 5e-09 s"), std::string::npos) << err;
+}
+
+// The program itself flushes subnormal results to zero on every thread
+// (core/subnormals.hpp; the test harness does the same for the unit tests).
+TEST_F(Cli, TheProgramFlushesSubnormalResultsOnEveryThread) {
+  std::string out;
+  ASSERT_EQ(run_coagflow("--version", nullptr, &out), 0);
+  EXPECT_NE(out.find("subnormal results: flushed to zero on every host thread"), std::string::npos) << out;
+}
+
+// A two-way run killed in the middle of a fluid step's particle sub-steps
+// (100 sub-steps a fluid step here; COAGFLOW_TEST_KILL_AT_STEP) resumes from
+// the checkpoint of the last whole fluid step and ends in the bits of the
+// uninterrupted run: every checkpoint array and every time-series row.
+TEST_F(Cli, TwoWayRunKilledWithinAFluidStepResumesToTheUninterruptedBits) {
+  const std::string scene = write_scene("small.toml", kSmallScene);
+  const std::string sets = " --set flow.coupling=\"two-way\" --set output.checkpoint_interval_s=1e-9"
+                           " --set particles.surface_energy=1e-3 --set time.max_steps=600";
+  ASSERT_EQ(run("run " + scene + " -o " + work_dir() + "/whole.run" + sets), 0);
+  std::string err;
+  ASSERT_EQ(run_coagflow("run " + scene + " -o " + work_dir() + "/split.run" + sets, &err, nullptr,
+                         "COAGFLOW_TEST_KILL_AT_STEP=350"),
+            128 + SIGKILL)
+      << err;
+  EXPECT_FALSE(fs::exists(work_dir() + "/split.run/summary.json"));
+  ASSERT_EQ(run("resume " + work_dir() + "/split.run", &err), 0) << err;
+  EXPECT_NE(read_file(work_dir() + "/split.run/log.txt").find("resumed at step 300"), std::string::npos)
+      << "the last checkpoint is the last whole fluid step's";
+  EXPECT_EQ(checkpoint_differences(work_dir() + "/whole.run/checkpoint.h5",
+                                                      work_dir() + "/split.run/checkpoint.h5"),
+            "");
+  auto rows_without_speed = [](const std::string& path) {
+    std::stringstream in(read_file(path));
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);) {
+      std::stringstream cells(line);
+      std::string cell, kept;
+      for (int c = 0; std::getline(cells, cell, ','); ++c)
+        if (c != 12) kept += cell + ",";  // column 12: steps_per_s, wall-clock
+      rows.push_back(kept);
+    }
+    return rows;
+  };
+  EXPECT_EQ(rows_without_speed(work_dir() + "/whole.run/timeseries.csv"),
+            rows_without_speed(work_dir() + "/split.run/timeseries.csv"));
 }

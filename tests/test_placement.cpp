@@ -92,7 +92,7 @@ TEST(Placement, ImpossiblePackingIsAClearError) {
   try {
     random_placement(req);
     FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
+  } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("volume_fraction"), std::string::npos) << e.what();
   }
 }
@@ -121,11 +121,11 @@ TEST(PositionsCsv, ReadsHeaderAndVelocitiesAndRejectsBadInput) {
     std::ofstream f(path);
     f << "x,y,z\n1e-6,1e-6\n";
   }
-  EXPECT_THROW(read_positions_csv(path, 125e-9), std::runtime_error);
+  EXPECT_THROW(read_positions_csv(path, 125e-9), std::invalid_argument);
   {
     std::ofstream f(path);
     f << "1e-6,1e-6,abc\n";
   }
-  EXPECT_THROW(read_positions_csv(path, 125e-9), std::runtime_error);
+  EXPECT_THROW(read_positions_csv(path, 125e-9), std::invalid_argument);
   std::remove(path.c_str());
 }

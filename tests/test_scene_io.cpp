@@ -111,7 +111,7 @@ TEST(SceneIo, MalformedScenesAreRejectedNamingTheKey) {
       {"[scene]\nvolume_fraction = 0.7\n", "scene.volume_fraction", "0.64"},
       {"[scene]\nvolume_fraction = 0\n", "scene.volume_fraction", "(0, 0.64]"},
       {"[scene]\nn_particles = 0\n", "scene.n_particles", "from 1 to 1e8"},
-      {"[particles]\nradius = -1e-7\n", "particles.radius", "> 0"},
+      {"[particles]\nradius = -1e-7\n", "particles.radius", "(0, 1e-3] m"},
       {"[particles]\npoisson_ratio = 0.5\n", "particles.poisson_ratio", "(-1, 0.5)"},
       {"[particles]\nrestitution = 0\n", "particles.restitution", "(0, 1]"},
       {"[particles]\nrolling_angle = 2.0\n", "particles.rolling_angle", "pi/2"},
@@ -190,7 +190,7 @@ TEST(SceneIo, BadOverridesAreRejectedNamingTheOverride) {
       {"particles.radios=1e-7", "did you mean 'particles.radius'?"},
       {"particle.radius=1e-7", "did you mean 'particles.radius'?"},
       {"particles.radius=abc", "must be a number"},
-      {"particles.radius=-1e-7", "> 0"},
+      {"particles.radius=-1e-7", "(0, 1e-3] m"},
       {"walls.lower=sticky", "\"adhesive\""},
   };
   for (const Case& c : cases) {

@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""summary.json recomputed independently from timeseries.csv (docs/outputs.md):
+  - t_c(n_crit), t_f(n_crit): the first row's t at which n_p (n_w) >= n_crit,
+    n_crit = N/3 and N/100, null if never; tGphi_* = t G phi;
+  - steady: over the rows with t >= t_end (1 - output.steady_window), the
+    mean, the population standard deviation and the count of the finite
+    values of each column; window_tGphi = [t_from G phi, t_end G phi].
+The run is two-way (so eta_r has values) and coagulates and fouls within it.
+The time series holds 10 significant digits, the summary full doubles: they
+must agree to 1e-8 relative.
+
+usage: summary_reference.py COAGFLOW WORK_DIR
+"""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import tomllib
+
+from prepared_placement import placement, write_positions
+
+N, PHI, R = 120, 0.2, 125e-9
+# Ten particles 2 nm above the adhesive wall: van der Waals draws them onto
+# it within the run, so that n_w crosses N/100 after t = 0.
+L, POSITIONS = placement(N, PHI, R, 10, 2e-9, seed=2)
+SCENE = f"""
+[scene]
+n_particles = {N}
+positions = "positions.csv"
+box = {L!r}
+[particles]
+radius = {R}
+surface_energy = 1e-3
+[walls]
+lower = "adhesive"
+surface_energy = 1e-3
+[flow]
+shear_rate = 1e6
+coupling = "two-way"
+[time]
+end_tGphi = 0.6
+[output]
+interval_tGphi = 0.01
+snapshot_interval_tGphi = 100
+steady_window = 0.4
+progress = false
+"""
+STEADY = ["Rg_z", "Rg_n", "eta_r", "eta_r_window", "n_p", "n_w", "n_clusters", "largest_cluster",
+          "fractal_dimension", "asphericity"]
+
+
+def close(a, b, rel=1e-8):
+    if a is None or b is None:
+        return a is None and b is None
+    return abs(a - b) <= rel * max(abs(a), abs(b)) + 1e-300
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    exe, work = sys.argv[1:]
+    os.makedirs(work, exist_ok=True)
+    scene = os.path.join(work, "scene.toml")
+    with open(scene, "w") as f:
+        f.write(SCENE)
+    write_positions(os.path.join(work, "positions.csv"), POSITIONS)
+    run_dir = os.path.join(work, "summary.run")
+    env = dict(os.environ, OMP_NUM_THREADS="2", OMP_PROC_BIND="false")
+    done = subprocess.run([exe, "run", scene, "-o", run_dir, "--force"], env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"coagflow run exited {done.returncode}:\n{done.stderr}")
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        summary = json.load(f)
+    with open(os.path.join(run_dir, "scene.toml"), "rb") as f:
+        resolved = tomllib.load(f)
+    with open(os.path.join(run_dir, "timeseries.csv")) as f:
+        rows = [{k: (float(v) if v != "" else math.nan) for k, v in r.items()} for r in csv.DictReader(f)]
+
+    n = resolved["scene"]["n_particles"]
+    g_phi = resolved["flow"]["shear_rate"] * resolved["scene"]["volume_fraction"]
+    window = resolved["output"]["steady_window"]
+    failures = []
+
+    def expect(what, got, want):
+        if not close(got, want):
+            failures.append(f"{what}: summary.json has {got}, timeseries.csv gives {want}")
+
+    def first_time(column, crit):
+        return next((r["t"] for r in rows if r[column] >= crit), None)
+
+    crossings = 0
+    for key, column in (("c", "n_p"), ("f", "n_w")):
+        for label, crit in (("N/3", n / 3.0), ("N/100", n / 100.0)):
+            t = first_time(column, crit)
+            crossings += t is not None and t > 0
+            expect(f"t_{key}[{label}]", summary[f"t_{key}"][label], t)
+            expect(f"tGphi_{key}[{label}]", summary[f"tGphi_{key}"][label], None if t is None else t * g_phi)
+
+    t_end = rows[-1]["t"]
+    t_from = t_end * (1 - window)
+    expect("steady.window_tGphi[0]", summary["steady"]["window_tGphi"][0], t_from * g_phi)
+    expect("steady.window_tGphi[1]", summary["steady"]["window_tGphi"][1], t_end * g_phi)
+    finite_columns = 0
+    for column in STEADY:
+        values = [r[column] for r in rows if r["t"] >= t_from and math.isfinite(r[column])]
+        got = summary["steady"][column]
+        if got["samples"] != len(values):
+            failures.append(f"steady.{column}.samples: {got['samples']}, timeseries.csv has {len(values)}")
+        if not values:
+            expect(f"steady.{column}.mean", got["mean"], None)
+            continue
+        finite_columns += 1
+        mean = sum(values) / len(values)
+        std = math.sqrt(max(0.0, sum((v - mean) ** 2 for v in values) / len(values)))
+        expect(f"steady.{column}.mean", got["mean"], mean)
+        # The summary's one-pass variance loses digits where the spread is
+        # small against the mean: compare the spread on the mean's scale.
+        if abs(got["std"] - std) > 1e-6 * max(abs(mean), std):
+            failures.append(f"steady.{column}.std: summary.json has {got['std']}, timeseries.csv gives {std}")
+    print(f"{len(rows)} rows, {crossings} threshold crossings after t = 0, "
+          f"{finite_columns} steady columns with values")
+    if crossings < 2 or finite_columns < 8:
+        failures.append("the run must cross thresholds after t = 0 and fill the steady columns")
+    for line in failures:
+        print("FAIL:", line)
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
