@@ -16,6 +16,12 @@ namespace {
 
 using namespace scales;
 
+// "0.1 x JKR period (pair)" -> "JKR period (pair)"; a name without a factor as it is.
+std::string process_of(const std::string& limit) {
+  const auto x = limit.find("x ");
+  return x == std::string::npos ? limit : limit.substr(x + 2);
+}
+
 // Normal stiffness at zero load. JKR: the contact radius at zero load is
 // a0 exactly (x = 1 makes F_ne = 0 in eq. 17), and k_N = (4/3) E* a is the
 // stiffness the damping law uses (PHYSICS.md §6). Without adhesion (gamma =
@@ -134,7 +140,7 @@ DerivedScales derive_scales(const Scene& s) {
   d.dt_stable_explicit = smallest_step(explicit_limits, 7, &d.explicit_limit_by);
   // The explicit integrator's hard bound: the damping limits (lambda dt < 2
   // is already a stability limit) and T/pi of the contact oscillations.
-  const std::string oscillation_bound = "T/pi of the " + d.implicit_limit_by.substr(d.implicit_limit_by.find("x ") + 2);
+  const std::string oscillation_bound = "T/pi of the " + process_of(d.implicit_limit_by);
   const StepCandidate explicit_bounds[] = {
       {oscillation_bound.c_str(), d.dt_bound_implicit},
       explicit_limits[3], explicit_limits[4], explicit_limits[5], explicit_limits[6],
@@ -193,7 +199,7 @@ std::string step_size_warning(const Scene& s, const DerivedScales& d) {
   const bool implicit = s.time.integrator == "implicit";
   const double bound = implicit ? d.dt_bound_implicit : d.dt_bound_explicit;
   if (!(s.time.dt > bound)) return "";
-  const std::string by = implicit ? "T/pi of the " + d.implicit_limit_by.substr(d.implicit_limit_by.find("x ") + 2)
+  const std::string by = implicit ? "T/pi of the " + process_of(d.implicit_limit_by)
                                   : d.explicit_bound_by;
   char buf[512];
   std::snprintf(buf, sizeof buf,

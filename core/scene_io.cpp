@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "core/derived.hpp"
+#include "core/toml_guard.hpp"
 
 namespace coagflow {
 
@@ -461,8 +462,11 @@ void apply_override(Scene& s, const std::string& text, Context& ctx) {
   toml::table parsed;
   bool is_toml = false;
   try {
-    parsed = toml::parse("v = " + value);
-    is_toml = parsed.size() == 1 && parsed.contains("v");
+    const std::string snippet = "v = " + value;
+    if (toml_text_problem(snippet).line == 0) {  // (else toml++ must not read it: core/toml_guard.hpp)
+      parsed = toml::parse(snippet);
+      is_toml = parsed.size() == 1 && parsed.contains("v");
+    }
   } catch (const toml::parse_error&) {
     is_toml = false;
   }
@@ -526,24 +530,30 @@ struct Checker {
 
 void validate(const Scene& s, const Context& ctx) {
   const Checker c{s, ctx};
+  // scene.box sets scene.volume_fraction (resolve_scene): a box too small
+  // for one particle makes that infinite, so the box is checked first, for
+  // the message to name it.
+  const auto& sc = s.scene;
+  const auto& p = s.particles;
+  if (sc.box > 0 && std::isfinite(sc.box) && std::isfinite(sc.min_gap) && std::isfinite(p.radius)) {
+    const double smallest = 2 * (1 + sc.min_gap) * p.radius;
+    c.real(sc.box >= smallest, "scene.box", sc.box,
+           "must hold a particle and its wall gaps: box >= 2 (1 + scene.min_gap) particles.radius = " +
+               format_real(smallest) + " m");
+  }
   // Every float must be finite (TOML allows inf and nan).
   for (const Key& k : kKeys)
     if (k.kind == Kind::Real && !std::isfinite(ref<double>(s, k)))
       ctx.fail(full_name(k), format_real(ref<double>(s, k)), "must be a finite number");
 
-  const auto& sc = s.scene;
-  const auto& p = s.particles;
   c.integer(sc.n_particles >= 1 && sc.n_particles <= 100000000, "scene.n_particles", sc.n_particles,
             "must be from 1 to 1e8");
   c.real(p.radius > 0 && p.radius <= 1e-3, "particles.radius", p.radius,
          "must be in (0, 1e-3] m (colloidal particles; larger ones are not modelled)");
   c.real(sc.min_gap >= 0, "scene.min_gap", sc.min_gap, "must be >= 0 (units of Rp)");
-  c.real(sc.box >= 0, "scene.box", sc.box, "must be >= 0 m (0 = from n_particles and volume_fraction)");
+  c.real(sc.box >= 0 && sc.box <= 1, "scene.box", sc.box,
+         "must be in [0, 1] m (0 = from n_particles and volume_fraction)");
   if (sc.box > 0) {
-    const double smallest = 2 * (1 + sc.min_gap) * p.radius;
-    c.real(sc.box >= smallest, "scene.box", sc.box,
-           "must hold a particle and its wall gaps: box >= 2 (1 + scene.min_gap) particles.radius = " +
-               format_real(smallest) + " m");
     const double phi = implied_volume_fraction(s);
     c.real(phi <= 0.64, "scene.box", sc.box,
            "implies volume fraction N (4/3) pi Rp^3 / box^3 = " + format_real(phi) +
@@ -556,6 +566,9 @@ void validate(const Scene& s, const Context& ctx) {
          "must be in (0, 0.64] (random close packing; random placement above ~0.5 may fail)");
   if (sc.box == 0) {
     const double L = box_length(s);
+    c.real(L <= 1, "scene.volume_fraction", sc.volume_fraction,
+           "gives with scene.n_particles = " + std::to_string(sc.n_particles) + " a box of L = " + format_real(L) +
+               " m; at most 1 m is supported");
     c.real(std::isfinite(L) && L >= 2 * (1 + sc.min_gap) * p.radius, "scene.min_gap", sc.min_gap,
            "leaves no room between the walls of the box L = " + format_real(L) +
                " m from scene.n_particles and scene.volume_fraction: box >= 2 (1 + scene.min_gap) particles.radius");
@@ -570,7 +583,8 @@ void validate(const Scene& s, const Context& ctx) {
   c.real(sc.radius_spread >= 0 && sc.radius_spread <= 0.5, "scene.radius_spread", sc.radius_spread,
          "must be in [0, 0.5]");
 
-  c.real(p.density > 0, "particles.density", p.density, "must be > 0 kg m^-3");
+  c.real(p.density >= 1 && p.density <= 1e5, "particles.density", p.density,
+         "must be in [1, 1e5] kg m^-3 (solids and liquids)");
   c.real(p.young_modulus > 0, "particles.young_modulus", p.young_modulus, "must be > 0 Pa");
   c.real(p.poisson_ratio > -1 && p.poisson_ratio < 0.5, "particles.poisson_ratio", p.poisson_ratio,
          "must be in (-1, 0.5)");
@@ -608,7 +622,8 @@ void validate(const Scene& s, const Context& ctx) {
   const auto& f = s.flow;
   c.real(f.shear_rate >= 0, "flow.shear_rate", f.shear_rate, "must be >= 0 s^-1");
   c.real(f.viscosity > 0, "flow.viscosity", f.viscosity, "must be > 0 Pa s");
-  c.real(f.density > 0, "flow.density", f.density, "must be > 0 kg m^-3");
+  c.real(f.density >= 1 && f.density <= 1e5, "flow.density", f.density,
+         "must be in [1, 1e5] kg m^-3 (liquids)");
   c.text(f.coupling == "one-way" || f.coupling == "two-way", "flow.coupling", f.coupling,
          "must be \"one-way\" or \"two-way\"");
   c.real(f.cell_size >= 1, "flow.cell_size", f.cell_size, "must be >= 1 (units of Rp)");
@@ -678,6 +693,10 @@ Scene parse_with(const std::string& text, Context& ctx, const std::vector<std::s
   s.source = ctx.source;
   if (!text.empty()) {
     toml::table root;
+    const TomlTextProblem unsafe = toml_text_problem(text);
+    if (unsafe.line > 0)
+      throw SceneError(ctx.file_label() + ":" + std::to_string(unsafe.line) + ":" + std::to_string(unsafe.column) +
+                       ": TOML syntax error: " + unsafe.what);
     try {
       root = toml::parse(text, ctx.source);
     } catch (const toml::parse_error& e) {

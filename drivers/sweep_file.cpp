@@ -3,10 +3,12 @@
 // CUDA's __noinline__ macro).
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "core/scene_io.hpp"
+#include "core/toml_guard.hpp"
 #include "drivers/sweep.hpp"
 
 namespace fs = std::filesystem;
@@ -40,13 +42,33 @@ std::string folder_name(const std::vector<std::pair<std::string, std::string>>& 
   return name.empty() ? "base" : name;
 }
 
+// The file's TOML, read only when toml++ may read it (core/toml_guard.hpp).
+toml::table parse_sweep_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path + ": cannot open the sweep file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const TomlTextProblem unsafe = toml_text_problem(text);
+  if (unsafe.line > 0)
+    throw std::invalid_argument(path + ":" + std::to_string(unsafe.line) + ":" + std::to_string(unsafe.column) +
+                                ": TOML syntax error: " + unsafe.what);
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& at = e.source().begin;
+    throw std::invalid_argument(path + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) +
+                                ": TOML syntax error: " + std::string(e.description()));
+  }
+}
+
 }  // namespace
 
 bool is_sweep_file(const std::string& path) {
   toml::table t;
   try {
-    t = toml::parse_file(path);
-  } catch (const toml::parse_error&) {
+    t = parse_sweep_text(path);
+  } catch (const std::invalid_argument&) {
     return false;
   }
   for (const char* key : {"base", "mode", "set", "vary"})
@@ -55,12 +77,7 @@ bool is_sweep_file(const std::string& path) {
 }
 
 SweepPlan read_sweep(const std::string& path) {
-  toml::table t;
-  try {
-    t = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(path + ": " + std::string(e.description()));
-  }
+  const toml::table t = parse_sweep_text(path);
   SweepPlan plan;
   std::string mode = "grid";
   for (auto&& [k, v] : t) {

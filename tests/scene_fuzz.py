@@ -132,7 +132,8 @@ def generate(rng, keys, count):
     sections = sorted({s for s, _ in keylist})
     cases = []
     while len(cases) < count:
-        family = rng.choice(["number", "value", "override", "override", "unknown_key", "misspelt_key",
+        family = rng.choice(["number", "number", "number", "value", "override", "override", "override",
+                             "unknown_key", "misspelt_key",
                              "unknown_section", "duplicate_key", "duplicate_table", "unicode", "empty_section",
                              "truncated", "junk", "bad_override", "choice"])
         section, key = rng.choice(keylist)
@@ -216,7 +217,8 @@ def run_case(exe, work, index, case):
             results.append((cmd[0], None, "", f"no answer within {TIME_LIMIT_S} s"))
             continue
         results.append((cmd[0], code, err, judge(cmd, code, err, case, folder)))
-    shutil.rmtree(folder, ignore_errors=True)
+    if not any(problem for *_, problem in results):  # a failing case keeps its folder, to rerun by hand
+        shutil.rmtree(folder, ignore_errors=True)
     return index, case, results
 
 
@@ -265,7 +267,8 @@ def main():
             for command, code, _, problem in results:
                 tally[(command, code)] += 1
                 if problem:
-                    failures.append(f"case {index} ({case.kind} of {case.names}, sets {case.sets}) {command}: {problem}")
+                    failures.append(f"case {index} ({case.kind} of {case.names}, sets {case.sets}, in "
+                                    f"{a.work}/case{index:05d}) {command}: {problem}")
     print(f"{len(cases)} cases (seed {a.seed}) in {len(keys)} keys; families: "
           + ", ".join(f"{k} {v}" for k, v in sorted(families.items())))
     for command in ("check", "run"):
