@@ -22,13 +22,19 @@ option(COAGFLOW_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # a GPU runs runs, and is tested, on a CPU.
 option(COAGFLOW_DEVICE_LAYOUT "Host build that takes the kernels' device (GPU) layout" OFF)
 # -march=native: the host's vector units and FMA (about 8-10% faster on the
-# LAMMPS comparison scenes, perf/RESULTS.md). Turn it off for a binary that
+# LAMMPS comparison scenes, perf/RESULTS.md §8). Turn it off for a binary that
 # must run on another machine; CUDA builds never take it.
 option(COAGFLOW_NATIVE "Compile host code for this machine's processor (-march=native)" ON)
 
 # Kokkos: users with their own pass -DKokkos_ROOT=...; scripts/setup.sh
-# builds one into ~/.cache/coagflow/kokkos-openmp.
-list(APPEND CMAKE_PREFIX_PATH "$ENV{HOME}/.cache/coagflow/kokkos-openmp")
+# builds one into $COAGFLOW_CACHE/kokkos-openmp (default
+# ~/.cache/coagflow/kokkos-openmp), where it is looked for last.
+if(DEFINED ENV{COAGFLOW_CACHE})
+  set(COAGFLOW_CACHE_DIR "$ENV{COAGFLOW_CACHE}")
+else()
+  set(COAGFLOW_CACHE_DIR "$ENV{HOME}/.cache/coagflow")
+endif()
+list(APPEND CMAKE_PREFIX_PATH "${COAGFLOW_CACHE_DIR}/kokkos-openmp")
 find_package(Kokkos 3.4 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -88,18 +94,22 @@ endif()
 if(NOT "CUDA" IN_LIST Kokkos_DEVICES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(coagflow_lib PUBLIC -fno-math-errno)
 endif()
+# No contraction of a*b+c into FMA on the host, whatever the target
+# processor: results stay the same to the bit across code paths (vector
+# lanes, batches, one row order) and exact cancellations (Newton's third law,
+# torque balance) stay exact (docs/determinism.md).
+if(NOT "CUDA" IN_LIST Kokkos_DEVICES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(coagflow_lib PUBLIC -ffp-contract=off)
+endif()
 if(COAGFLOW_NATIVE AND NOT "CUDA" IN_LIST Kokkos_DEVICES)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native COAGFLOW_HAS_MARCH_NATIVE)
   if(COAGFLOW_HAS_MARCH_NATIVE)
-    # No contraction of a*b+c into FMA: results stay the same to the bit
-    # across code paths (fused steps, one row order) and exact cancellations
-    # (Newton's third law, torque balance) stay exact.
-    target_compile_options(coagflow_lib PUBLIC -march=native -ffp-contract=off)
+    target_compile_options(coagflow_lib PUBLIC -march=native)
     # GCC: indexed loads in vector loops (the record batches' gathers) as
     # scalar loads put together, not gather instructions: a cubic-block step
-    # took 5 % less CPU time on the AMD EPYC of perf/RESULTS.md (eleventh
-    # session).
+    # took 5 % less CPU time on the AMD EPYC of perf/RESULTS.md (§8, no
+    # gather instructions).
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       check_cxx_compiler_flag(-mtune-ctrl=^use_gather COAGFLOW_HAS_TUNE_CTRL_GATHER)
       if(COAGFLOW_HAS_TUNE_CTRL_GATHER)

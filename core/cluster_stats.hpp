@@ -1,5 +1,5 @@
 #pragma once
-// Host-side summary of the clusters (PHYSICS.md §7): counts, averaged radii
+// Host-side summary of the clusters (docs/physics.md §7): counts, averaged radii
 // of gyration, size histogram, percolation, shape and a fractal dimension.
 // The per-particle and per-cluster work runs as Kokkos kernels
 // (kernels/cluster_labels.hpp, kernels/cluster_geometry.hpp); only the
@@ -12,7 +12,7 @@
 //  - n_w: particles whose cluster holds a particle in JKR contact with the
 //    lower wall.
 //  - Rg_z = sqrt( sum_k i_k^2 Rg_k^2 / sum_k i_k^2 ) over all non-percolating
-//    clusters, singles included (PHYSICS.md's z-average).
+//    clusters, singles included (docs/physics.md's z-average).
 //  - Rg_n = sqrt( sum_k Rg_k^2 / K ) over the K non-percolating clusters of
 //    size >= 2 (root mean square, number-weighted).
 //    Either is NaN when it has no cluster to average over.

@@ -10,8 +10,8 @@
 // slot whole again for those who read whole tables (sorting, checkpoints,
 // tests):
 //  - the higher index's copy is only refreshed there (keeping it current
-//    every step cost 13-16 % of a contact-rich step: perf/RESULTS.md §0,
-//    seventh session);
+//    every step cost 13-16 % of a contact-rich step: perf/RESULTS.md §8,
+//    history in the lower slot);
 //  - the contacts that existed at the last neighbour build keep their
 //    history in ContactRecords, in the order of the list's entries, and
 //    their lower index's slot is refreshed there too.
@@ -35,7 +35,7 @@ inline constexpr int kHistoryValues = 7;  // slide (3), roll (3), twist
 // entries, so that the pair loop reads and writes them as one stream. The
 // table slots they stand for lie scattered over seven cache lines per
 // particle, whose loads were a fifth of the pair loop in a contact-rich
-// scene (perf/RESULTS.md §0, tenth session). A contact that forms after the
+// scene (perf/RESULTS.md §8, contact records). A contact that forms after the
 // build keeps its history in its table slot until the next build.
 // Empty views: no records (none loaded, or discarded).
 struct ContactRecords {

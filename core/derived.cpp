@@ -1,4 +1,4 @@
-// Derived scales of a scene (PHYSICS.md §8); the rules are documented in
+// Derived scales of a scene (docs/physics.md §8); the rules are documented in
 // docs/scenes.md, "Derived scales".
 #include "core/derived.hpp"
 
@@ -24,7 +24,7 @@ std::string process_of(const std::string& limit) {
 
 // Normal stiffness at zero load. JKR: the contact radius at zero load is
 // a0 exactly (x = 1 makes F_ne = 0 in eq. 17), and k_N = (4/3) E* a is the
-// stiffness the damping law uses (PHYSICS.md §6). Without adhesion (gamma =
+// stiffness the damping law uses (docs/physics.md §6). Without adhesion (gamma =
 // 0) there is no zero-load contact; estimate a Hertz contact pressed by the
 // van der Waals force at h_min, F = A R* / (6 h_min^2), with the tangent
 // stiffness dF/dd = 2 E* a, a = sqrt(R* d).
@@ -100,7 +100,7 @@ DerivedScales derive_scales(const Scene& s) {
     const double c_wall = drag * (lubrication_X_sphere_wall(lub.eps_in) - lubrication_X_sphere_wall(lub.eps_out));
     d.lubrication_rate_pair = c_pair / d.pair.m_star;
     d.lubrication_rate_wall = c_wall / d.mass;
-    // PHYSICS.md §8: a particle with z bonds at the clamp has
+    // docs/physics.md §8: a particle with z bonds at the clamp has
     // lambda_max ~ (z + 1) c/m; z = 6 is a compact cluster's interior.
     d.lubrication_rate_cluster = 7 * c_pair / d.mass;
   }

@@ -1,6 +1,6 @@
 #pragma once
 // Derived scales of a scene: the sizes, forces, rates and time scales that
-// follow from its parameters (PHYSICS.md §8), printed by `coagflow check`.
+// follow from its parameters (docs/physics.md §8), printed by `coagflow check`.
 // Host-only. The formulas are small inline functions of scalars so tests
 // can check them one by one; they restate only what the scale estimates
 // need and do not replace the force laws in kernels/.
@@ -22,11 +22,11 @@ inline double sphere_volume(double R) { return (4.0 / 3.0) * pi * R * R * R; }
 inline double sphere_mass(double R, double density) { return sphere_volume(R) * density; }
 inline double sphere_inertia(double mass, double R) { return 0.4 * mass * R * R; }  // I = (2/5) m R^2
 
-// L = (N (4/3) pi R^3 / phi)^(1/3) and its inverse (PHYSICS.md §1).
+// L = (N (4/3) pi R^3 / phi)^(1/3) and its inverse (docs/physics.md §1).
 inline double box_length_for(double N, double R, double phi) { return std::cbrt(N * sphere_volume(R) / phi); }
 inline double volume_fraction_for(double N, double R, double L) { return N * sphere_volume(R) / (L * L * L); }
 
-// Reduced quantities of two bodies (PHYSICS.md conventions).
+// Reduced quantities of two bodies (docs/physics.md conventions).
 inline double reduced(double a, double b) { return a * b / (a + b); }
 inline double effective_modulus(double E1, double nu1, double E2, double nu2) {  // E*, eq. 14
   return 1.0 / ((1 - nu1 * nu1) / E1 + (1 - nu2 * nu2) / E2);
@@ -51,7 +51,7 @@ inline double rotational_relaxation(double inertia, double viscosity, double R) 
   return inertia / (pi * viscosity * 8 * R * R * R);
 }
 
-// Normal squeeze resistance functions, in units of 6 pi eta R (PHYSICS.md §5).
+// Normal squeeze resistance functions, in units of 6 pi eta R (docs/physics.md §5).
 inline double lubrication_X_equal_spheres(double eps) {  // eps = h / R
   const double l = std::log(1 / eps);
   return 1 / (4 * eps) + (9.0 / 40.0) * l + (3.0 / 112.0) * eps * l;

@@ -12,8 +12,8 @@
 // the cores' caches each time; with fixed halves it stays put, but a core
 // slowed by another process then holds the other one up. Home shares with
 // stealing keep the data on its core while the cores run equally fast and
-// still balance the work when they do not (perf/RESULTS.md §0, ninth
-// session: 10 % more particle-steps a second on the cubic block on 2
+// still balance the work when they do not (perf/RESULTS.md §8, home
+// shares: 10 % more particle-steps a second on the cubic block on 2
 // threads, 1.4-3x more with the second core loaded).
 //
 // Which thread runs a call does not change what the call computes; the

@@ -11,7 +11,7 @@
 //    policies, scalar scans.
 // A host build takes the device layout with -DCOAGFLOW_DEVICE_LAYOUT=ON (the
 // `device-layout` preset), so that the code a GPU runs runs, and is tested,
-// on the host; tests/test_layouts_agree.py checks that both layouts give the
+// on the host; tests/layouts_agree.py checks that both layouts give the
 // same bits where they should.
 //
 // kHostLayout is a compile-time constant, the same on the host (which counts

@@ -1,6 +1,6 @@
 #pragma once
 // The scene: every user-settable parameter, in SI units, with the defaults
-// of PHYSICS.md (the paper's Table 1 and base case). An empty scene file
+// of docs/physics.md (the paper's Table 1 and base case). An empty scene file
 // gives exactly these values. Keys are documented in docs/scenes.md; the
 // TOML section.key of each field is named in its comment.
 #include <string>
@@ -58,7 +58,7 @@ struct FlowSection {
   double cell_size = 2.5;          // flow.cell_size, grid cell edge / Rp
   double kernel_width = 1.0;       // flow.kernel_width, Gaussian sigma / cell edge [choice]
   double solver_tolerance = 1e-8;  // flow.solver_tolerance, relative CG tolerance
-  std::string viscous_form = "flux";  // flow.viscous_form: "flux" (div(phi_v eta grad u), PHYSICS.md §4 [choice]) or "paper" (phi_v eta lap u, eq. 5)
+  std::string viscous_form = "flux";  // flow.viscous_form: "flux" (div(phi_v eta grad u), docs/physics.md §4 [choice]) or "paper" (phi_v eta lap u, eq. 6)
 };
 
 struct LubricationSection {

@@ -740,7 +740,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   std::string text;
   if (!path.empty()) {
     std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) throw SceneError(path + ": cannot read the scene file (no such file)");
+    if (!fs::exists(path, ec)) throw SceneError(path + ": cannot read the scene file (no such file)");
+    if (fs::is_directory(path, ec)) throw SceneError(path + ": cannot read the scene file (it is a folder)");
+    if (!fs::is_regular_file(path, ec))
+      throw SceneError(path + ": cannot read the scene file (not a regular file: a scene is a TOML file on disk)");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw SceneError(path + ": cannot read the scene file");
     std::ostringstream buf;

@@ -6,7 +6,7 @@
 // Why: random placement leaves the neighbours of a particle at random
 // indices, so the pair loop, the implicit solve and the fluid interpolation
 // miss the cache on nearly every neighbour load once N is ~1e5
-// (perf/RESULTS.md §1, §5.1). Reordering by cell every few hundred steps
+// (perf/RESULTS.md §1, §8 spatial sort). Reordering by cell every few hundred steps
 // keeps neighbours within a few kB of each other.
 //
 // Conventions. A permutation is given as `new_to_old`: the particle stored at

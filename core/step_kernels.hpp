@@ -18,7 +18,7 @@
 // In the host layout (core/layout.hpp), ForceAssembly and Drift take blocks
 // of kParticleBlock particles: a block free of pair, wall and external loads
 // (most of a dilute scene) runs in vector lanes (quiet_lanes, drift_lanes),
-// with the same bits as one particle at a time (perf/RESULTS.md §0, eighth session).
+// with the same bits as one particle at a time (perf/RESULTS.md §8, vector lanes).
 #include "core/kokkos_compat.hpp"
 #include "core/layout.hpp"
 #include "core/math.hpp"
@@ -260,7 +260,7 @@ struct ForceAssembly {
 
   // One particle. The common case (no external force, no pair or wall load)
   // adds nothing: each term is added only where it exists and zero-valued
-  // sums are never formed (perf/RESULTS.md §0, fifth session).
+  // sums are never formed (perf/RESULTS.md §8, per-particle work).
   KOKKOS_FORCEINLINE_FUNCTION void particle(int i, StepSummary& s) const {
     PosReal* const xi = row3(x, i);
     Vec3 f, t;

@@ -1,4 +1,4 @@
-// The coagflow command line (names fixed by INTERFACE.md):
+// The coagflow command line (as documented in README.md, "Running a scene"):
 //   coagflow run SCENE.toml [-o RUN_DIR] [--set section.key=value ...] [--force]
 //   coagflow check SCENE.toml [--set ...]
 //   coagflow resume RUN_DIR [--set section.key=value ...]

@@ -2,7 +2,7 @@
 // snapshots.h5 + snapshots.xdmf: the particle (and fluid) state at the
 // snapshot cadence, for scripts (HDF5) and for ParaView (XDMF).
 //
-// HDF5 layout (the contract in INTERFACE.md):
+// HDF5 layout (the contract in docs/outputs.md):
 //   root attributes  box (L, m), cells (fluid cells per side, 0 = no fluid),
 //                    format_version (1)
 //   /snapshots/<6-digit index>  attributes time (s), tGphi, step

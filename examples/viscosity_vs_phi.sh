@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Relative viscosity eta_r of a non-adhesive, repulsive suspension against phi,
 # measured with the two-way coupled fluid as a numerical Couette viscometer
-# (PHYSICS.md §7: eta = <F_x,top> / (L^2 G eta_f)). Results: docs/viscosity.md.
+# (docs/physics.md §7: eta = <F_x,top> / (L^2 G eta_f)). Results: docs/viscosity.md.
 #
 #   examples/viscosity_vs_phi.sh [OUTDIR]        (about 15-25 min on 2 cores)
 #

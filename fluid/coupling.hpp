@@ -1,5 +1,5 @@
 #pragma once
-// Particle <-> grid transfer (PHYSICS.md §3-4):
+// Particle <-> grid transfer (docs/physics.md §3-4):
 //  - phi' by a discretely normalised Gaussian, mirrored at the walls, so that
 //    sum_n phi'_n V_cell = sum_i V_p,i exactly;
 //  - the particle reaction by cloud-in-cell weights of the 8 cell centres

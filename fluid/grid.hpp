@@ -1,5 +1,5 @@
 #pragma once
-// The regular fluid grid (PHYSICS.md §4): n^3 cubic cells of edge dx = L/n,
+// The regular fluid grid (docs/physics.md §4): n^3 cubic cells of edge dx = L/n,
 // periodic in x and z, walls at y = 0 and y = L. MAC staggering:
 //   u (x-velocity) on x-faces  (i dx,      (j+½)dx, (k+½)dx), n x n x n
 //   v (y-velocity) on y-faces  ((i+½)dx,   j dx,    (k+½)dx), n x (n+1) x n,

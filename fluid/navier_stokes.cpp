@@ -118,7 +118,7 @@ void viscous_rhs(int component, const Grid& g, const VelocityField& old_field, c
 // 2: z from w), sum of eta phi_v (u_wall - u)/(dx/2) dA, read off the same
 // stencil coefficients the viscous operator uses. phi_v = 1 on the plate in
 // both forms (VoidFraction::zedge; the paper form's coefficients are all 1),
-// so both read eta du/dy at the wall, the viscometer of PHYSICS.md §7.
+// so both read eta du/dy at the wall, the viscometer of docs/physics.md §7.
 void wall_forces(int component, const Grid& g, const ViscousCoefficients& vf, const RealView& vel, Real eta,
                  Real wall_speed, double& top, double& bottom) {
   const Grid gr = g;

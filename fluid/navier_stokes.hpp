@@ -1,5 +1,5 @@
 #pragma once
-// Volume-averaged Navier-Stokes with two-way coupling (PHYSICS.md §4), on the
+// Volume-averaged Navier-Stokes with two-way coupling (docs/physics.md §4), on the
 // MAC grid of grid.hpp, in flux form:
 //   d(phi_v rho u)/dt + div(phi_v rho u u) = div(phi_v eta grad u) - phi_v grad p + f
 //   div(phi_v u) = -d phi_v / dt,

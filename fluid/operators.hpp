@@ -18,10 +18,10 @@
 namespace coagflow::fluid {
 
 // The viscous term of the momentum equation (scene key flow.viscous_form).
-//  Flux:  div(phi_v eta grad u), PHYSICS.md §4 [choice]: conserves momentum
+//  Flux:  div(phi_v eta grad u), docs/physics.md §4 [choice]: conserves momentum
 //         between the walls; in a steady shear phi_v du/dy is constant, so
 //         a suspension's wall stress is eta G times the harmonic mean of phi_v.
-//  Paper: phi_v eta lap u (the paper's eq. 5): d2u/dy2 = 0 in a steady shear
+//  Paper: phi_v eta lap u (the paper's eq. 6): d2u/dy2 = 0 in a steady shear
 //         whatever phi_v(y) is, so the wall stress starts at eta G.
 // Both read the wall stress as eta (u_wall - u)/(dx/2) with phi_v = 1 on
 // the plate (VoidFraction::zedge), so they agree when phi_v = 1.

@@ -1,12 +1,12 @@
 #pragma once
-// Per-cluster geometry (PHYSICS.md §7) as Kokkos kernels: a compact table of
+// Per-cluster geometry (docs/physics.md §7) as Kokkos kernels: a compact table of
 // the clusters found by kernels/cluster_labels.hpp with size, wall contact,
 // percolation flag, centre and gyration tensor, all measured on positions
 // unwrapped along the bonds across the periodic x and z boundaries.
 //
 // Definitions (documented choices):
 //  - centre x_cm = (1/i) sum x over the cluster's particles (number-weighted,
-//    as in the R_g of PHYSICS.md §7; equal to the centre of mass when the
+//    as in the R_g of docs/physics.md §7; equal to the centre of mass when the
 //    particles share a density and radius);
 //  - gyration tensor S = (1/i) sum (x - x_cm)(x - x_cm)^T + (1/5) <R^2> I, the
 //    second term being the spheres' own extent (a uniform sphere has

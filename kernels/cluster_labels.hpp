@@ -1,5 +1,5 @@
 #pragma once
-// Connected components of the bond graph (PHYSICS.md §7): lock-free parallel
+// Connected components of the bond graph (docs/physics.md §7): lock-free parallel
 // union-find with atomic hooking and path halving, as Kokkos kernels.
 //
 // Every particle owns one 64-bit word: its parent (32 bits) and its periodic

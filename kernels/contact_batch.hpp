@@ -8,7 +8,7 @@
 // Why: a contact's law is about a hundred dependent floating-point
 // operations with divisions and roots; one contact at a time the processor
 // waits on them, eight at a time (AVX-512) or four (AVX2) it does not
-// (perf/RESULTS.md §0, sixth session). The lanes compute exactly what the
+// (perf/RESULTS.md §8, contact batches). The lanes compute exactly what the
 // one-at-a-time path computes, to the bit (tested).
 #include <initializer_list>
 
@@ -93,7 +93,7 @@ struct ContactBatch {
   // AVX-512, a multiple of AVX2's 4): the contacts beyond `count` up to the
   // next multiple are padded with copies of lane 0 (and discarded), so the
   // vector loop never ends in its scalar and half-width remainders: about 2 %
-  // of a cubic-block step (perf/RESULTS.md §0, seventh session).
+  // of a cubic-block step (perf/RESULTS.md §8, padded batches).
   static constexpr int kLanes = 8;
   static_assert(kCapacity % kLanes == 0, "padding must stay within the batch");
 

@@ -1,5 +1,5 @@
 #pragma once
-// Joining DLVO to JKR, and where DLVO may be cut off (PHYSICS.md §6 [choice]).
+// Joining DLVO to JKR, and where DLVO may be cut off (docs/physics.md §6 [choice]).
 //
 // Outside contact van der Waals is evaluated at h_eff = max(h, h0), where h0
 // solves F_vdW(h0) + F_el(0) = -(8/9) F_C (the JKR force at first touch,
@@ -100,7 +100,7 @@ double outermost_threshold_gap(F force, B bound, double h_ref, double threshold)
 
 // h0 for a particle pair: F_vdW(h0) + F_el(0) = -(8/9) F_C, F_C = 3 pi gamma R*.
 // Estar enters only through jkr_scales (F_C itself does not depend on it).
-// gamma = 0 has no h0 (use the fixed h_min of PHYSICS.md): throws. A = 0 has
+// gamma = 0 has no h0 (use the fixed h_min of docs/physics.md): throws. A = 0 has
 // no van der Waals to cap: returns 0.
 inline double solve_h0_pair(double Ri, double Rj, double A, DoubleLayerParams dl, double gamma,
                             double Estar) {
@@ -127,7 +127,7 @@ inline double solve_h0_wall(double R, double A_pw, double gamma_w, double Estar)
 
 // DLVO cut-off gap for a pair: the outermost gap beyond which
 // |F_vdW(h) + F_el(h)| < threshold |F_vdW(h_ref) + F_el(h_ref)|
-// (h_ref = h0, or h_min without adhesion; PHYSICS.md default threshold 1e-6).
+// (h_ref = h0, or h_min without adhesion; docs/physics.md default threshold 1e-6).
 // Returns h_ref when there is nothing to cut (zero force, threshold >= 1).
 // The neighbour cut-off must cover this gap and the JKR break distance deltaC.
 inline double dlvo_cutoff_gap_pair(double Ri, double Rj, double A, DoubleLayerParams dl,

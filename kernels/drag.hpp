@@ -1,5 +1,5 @@
 #pragma once
-// Stokes drag and fluid torque on a particle (PHYSICS.md §3, eqs. 3-4):
+// Stokes drag and fluid torque on a particle (docs/physics.md §3, eqs. 3-4):
 //   F_d = 6 pi eta R (u_f - v),   M_f = pi eta (2R)^3 (omega_f/2 - Omega),
 // u_f and omega_f = curl u_f taken at the particle centre. A free particle
 // therefore relaxes to the local fluid velocity and to half the vorticity

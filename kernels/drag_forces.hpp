@@ -1,5 +1,5 @@
 #pragma once
-// Stokes drag and fluid torque on every particle (PHYSICS.md §3, eqs. 3-4),
+// Stokes drag and fluid torque on every particle (docs/physics.md §3, eqs. 3-4),
 // for the prescribed shear flow (one-way) or the interpolated fluid (two-way).
 #include "core/particles.hpp"
 #include "core/vec3.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Electrostatic double-layer repulsion between two particles (PHYSICS.md §6,
+// Electrostatic double-layer repulsion between two particles (docs/physics.md §6,
 // eq. 11, unequal-radii form): U = 4 pi eps0 epsr R* psi^2 ln(1 + e^{-kappa h}).
 // Positive = repulsive. Particle-particle only (walls carry no double layer).
 // psi = 0 gives prefactor 0, i.e. the law switches itself off.

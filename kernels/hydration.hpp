@@ -1,5 +1,5 @@
 #pragma once
-// Hydration repulsion of the repulsive wall (PHYSICS.md §6, eq. 8):
+// Hydration repulsion of the repulsive wall (docs/physics.md §6, eq. 8):
 // V_h = pi R F0 delta0^2 e^{-H/delta0}, F_h = pi R F0 delta0 e^{-H/delta0},
 // H = particle-wall surface gap, positive force = away from the wall.
 // The prefactor pi R is the paper's (a strict Derjaguin sphere-plate factor

@@ -3,7 +3,7 @@
 // fluid torque and normal lubrication (pairs and walls). At the paper's step
 // the lubrication rate at the clamp is ~1.5e10 s^-1 per pair and ~2.9e10 s^-1
 // at a wall, and in a cluster the coupled rate grows with the coordination,
-// so an explicit update is unstable (PHYSICS.md §8). With F_other the
+// so an explicit update is unstable (docs/physics.md §8). With F_other the
 // explicit forces of the step, the new velocity solves
 //   (m/dt + c_d) v_i + sum_j c_ij n n.(v_i - v_j) + c_w,i (v_i.y) y
 //       = m v_i/dt + F_other,i + c_d u_f,i

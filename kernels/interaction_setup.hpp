@@ -7,7 +7,7 @@
 namespace coagflow {
 
 // box: the box edge L (m); mean_radius: the radius h0 and the cut-offs are
-// solved for (PHYSICS.md: "solve once per pair type at set-up"; for a
+// solved for (docs/physics.md: "solve once per pair type at set-up"; for a
 // polydisperse scene the mean pair stands for all pairs [choice]).
 // Throws std::invalid_argument naming the keys when the van der Waals to JKR
 // join has no gap h0 (values far outside any colloid's).

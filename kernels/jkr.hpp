@@ -1,5 +1,5 @@
 #pragma once
-// Elastic-adhesive normal contact (PHYSICS.md §6, eqs. 13-18): JKR in the
+// Elastic-adhesive normal contact (docs/physics.md §6, eqs. 13-18): JKR in the
 // Marshall (2009) normalised form, its gamma = 0 limit Hertz, the normal
 // damping coefficient and the effective moduli.
 //
@@ -14,7 +14,7 @@ namespace coagflow::law {
 
 inline constexpr double kCbrt6 = 1.81712059283213965889;  // 6^{1/3}
 
-// Effective contact moduli (PHYSICS.md conventions):
+// Effective contact moduli (docs/physics.md conventions):
 // 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j,
 // 1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j.
 KOKKOS_INLINE_FUNCTION Real effective_young(Real Ei, Real nui, Real Ej, Real nuj) {
@@ -64,7 +64,7 @@ KOKKOS_INLINE_FUNCTION Real jkr_d_of_x(Real x) {
 // and vectorizes (PairEvaluator takes a block of roots in one loop). Forced
 // inline: called out of line, it keeps the contact batches' loop from
 // vectorizing, which made the pair pass 2.7x slower when GCC 12 once
-// declined to inline it (perf/RESULTS.md §0, ninth session).
+// declined to inline it (perf/RESULTS.md §8, forced inlining).
 KOKKOS_FORCEINLINE_FUNCTION Real jkr_sqrt_x_of_d(Real d) {
   d = math::max(d, Real(-1));
   if (sizeof(Real) == 8) d = math::min(d, Real(1e100));
@@ -78,7 +78,7 @@ KOKKOS_FORCEINLINE_FUNCTION Real jkr_sqrt_x_of_d(Real d) {
   return Real(0.5) * (sq + math::sqrt(math::max(Real(0), Real(4.0 / 3.0) / sq - sq * sq)));
 }
 
-// x = a/a0 as a function of d = delta/deltaC (closed form, PHYSICS.md §6).
+// x = a/a0 as a function of d = delta/deltaC (closed form, docs/physics.md §6).
 KOKKOS_INLINE_FUNCTION Real jkr_x_of_d(Real d) {
   const Real y = jkr_sqrt_x_of_d(d);
   return y * y;
@@ -160,7 +160,7 @@ KOKKOS_INLINE_FUNCTION Real damping_alpha(Real e) {
 }
 
 // eta_N = sqrt(2) alpha(e) sqrt(m* k_N), k_N = (4/3) E* a (a = contact radius).
-// The sqrt(2) is Tsuji's effective-mass convention as in LAMMPS [PHYSICS.md].
+// The sqrt(2) is Tsuji's effective-mass convention as in LAMMPS [docs/physics.md].
 KOKKOS_INLINE_FUNCTION Real damping_prefactor(Real e) { return Real(1.41421356237309504880) * damping_alpha(e); }
 KOKKOS_INLINE_FUNCTION Real normal_damping_coefficient(Real e, Real mstar, Real a, Real Estar) {
   const Real kN = Real(4.0 / 3.0) * Estar * a;

@@ -1,5 +1,5 @@
 #pragma once
-// Lubrication resistances of narrow gaps (PHYSICS.md §5; Dance & Maxey 2003,
+// Lubrication resistances of narrow gaps (docs/physics.md §5; Dance & Maxey 2003,
 // Jeffrey & Onishi 1984, Cox & Brenner 1967, Goldman, Cox & Brenner 1967).
 //
 // The coarse fluid grid resolves none of the flow in a gap, so the singular

@@ -22,7 +22,7 @@
 // results are bit-identical on every backend and thread count; Newton's
 // third law holds exactly (b receives the negated force of a); each thread
 // writes only its own particle's slots. Evaluating each pair once halves the
-// contact-law work against evaluating it from both sides (perf/RESULTS.md).
+// contact-law work against evaluating it from both sides (perf/RESULTS.md §8).
 #include "core/contacts.hpp"
 #include "core/home_shares.hpp"
 #include "core/layout.hpp"
@@ -57,8 +57,8 @@ struct LubricationLinks {
 // a pair): the force and torque on the row's particle. Pass 1 writes b's
 // share at b's entry, so that the gather reads its own row as one stream
 // instead of chasing the mirror index, and two vectors an entry do where
-// a's force and both torques took three (perf/RESULTS.md §0, seventh
-// session).
+// a's force and both torques took three (perf/RESULTS.md §8, both
+// entries of a pair).
 struct PairResults {
   VecView force;   // force on the row's particle (the partner's entry holds the negative)
   VecView torque;  // torque on the row's particle
@@ -127,7 +127,7 @@ struct PairEvaluator {
   // Rows whose contacts share batches: 16 a call in the host layout, one
   // (a thread each) in the device layout. Sixteen rows of a contact-rich
   // scene (about 45 contacts) share a flush's fixed costs where eight did:
-  // 5-6 % of a cubic-block step (perf/RESULTS.md §0, tenth session).
+  // 5-6 % of a cubic-block step (perf/RESULTS.md §8, 16 rows a call).
   // kHostLayout, not __CUDA_ARCH__: call_count() runs on the host and
   // operator() on the device, and the two must agree on it.
   static constexpr int kRowsPerCall = kHostLayout ? 16 : 1;
@@ -310,7 +310,7 @@ struct PairEvaluator {
       store3(links.normal, kb, n);
       lt.normal_in_force = !implicit_lubrication;
       lt.c = c;
-      if (lub_t) {  // PHYSICS.md §5: on w with arms R_a, R_b, torques R_a n x F on a, R_b n x F on b
+      if (lub_t) {  // docs/physics.md §5: on w with arms R_a, R_b, torques R_a n x F on a, R_b n x F on b
         const Vec3 w_lub = law::contact_velocity_pair(va, vb, oma, omb, Ra, Rb, n);
         lt.tangential = (-law::lub_tangential_pair_coefficient(h, Ra, Rb, lub)) * law::tangential_part(w_lub, n);
       }

@@ -9,8 +9,8 @@
 // Why: a ContactBatch is filled one contact at a time, with scalar loads of
 // the springs, the separation, the normal and the JKR scales and about
 // forty stores per contact, which cost the pair loop more than the law's
-// vector loop did; here the lanes do that work (perf/RESULTS.md §0,
-// eleventh session). The lanes compute what the one-at-a-time path
+// vector loop did; here the lanes do that work (perf/RESULTS.md §8,
+// record batches). The lanes compute what the one-at-a-time path
 // computes, to the bit (tested).
 //
 // With normal lubrication, a contact's gap is almost always below the inner

@@ -1,10 +1,10 @@
 #pragma once
 // Tangential contact laws of a JKR (or Hertz) contact, Marshall 2009 form
-// (PHYSICS.md §6 "Tangential contact"): sliding spring-dashpot with Coulomb
+// (docs/physics.md §6 "Tangential contact"): sliding spring-dashpot with Coulomb
 // cap, twisting and rolling resistance with their caps, the coefficients,
 // and the relative contact-point velocity they act on.
 //
-// Conventions (PHYSICS.md): n is the unit vector from particle i to particle
+// Conventions (docs/physics.md): n is the unit vector from particle i to particle
 // j (or from the particle to the wall); w = v_i - v_j + (R_i W_i + R_j W_j) x n
 // (wall: w = v_i - v_wall + R_i W_i x n); every result is the load on i.
 // The caller applies the reactions:
@@ -18,7 +18,7 @@
 //
 // The laws the contact batches run (kernels/contact_batch.hpp) are forced
 // inline: one call left out of line keeps the batches' loop from
-// vectorizing (perf/RESULTS.md §0, ninth session).
+// vectorizing (perf/RESULTS.md §8, forced inlining).
 #include "core/math.hpp"
 #include "core/types.hpp"
 #include "core/vec3.hpp"
@@ -170,7 +170,7 @@ KOKKOS_FORCEINLINE_FUNCTION TangentialCoefficients tangential_coefficients_given
 }
 }  // namespace detail
 
-// Coefficients of one contact from its current state (PHYSICS.md §6):
+// Coefficients of one contact from its current state (docs/physics.md §6):
 // a contact radius, a0 zero-load JKR radius, Gstar effective shear modulus,
 // etaN normal damping, Fne elastic normal force (positive = repulsive),
 // FC = 3 pi gamma R* pull-off force, Rstar reduced radius, mu friction

@@ -1,5 +1,5 @@
 #pragma once
-// van der Waals attraction of Hamaker spheres (PHYSICS.md §6, eqs. 9-10).
+// van der Waals attraction of Hamaker spheres (docs/physics.md §6, eqs. 9-10).
 //
 // Forces are scalar normal forces, positive = repulsive, so van der Waals is
 // negative. Gaps h (sphere-sphere) and H (sphere-wall) are surface gaps in m

@@ -115,7 +115,7 @@ struct WallEvaluator {
         s.lubrication += c;
         if (implicit_lubrication) wl.upper(i) = c;
         else Fi.y -= c * (vi.y - vw.y);
-        if (lub_t) {  // tangential slip of the translation (PHYSICS.md §5), no rotation coupling
+        if (lub_t) {  // tangential slip of the translation (docs/physics.md §5), no rotation coupling
           const law::WallShearResult ws = law::lub_wall_shear(law::tangential_part(vi - vw, n), wi, n, Ri,
                                                               law::lub_tangential_wall_coefficient(H, Ri, lub), Real(0));
           Fi += ws.force;
@@ -140,7 +140,7 @@ struct WallEvaluator {
       } else {
         // gamma_w = 0 makes the JKR scales zero (0/0 in the normalised
         // form): use Hertz then, with van der Waals kept on at h_min
-        // during the contact, as for pairs (PHYSICS.md §6).
+        // during the contact, as for pairs (docs/physics.md §6).
         const bool jkr = wp.surface_energy > 0;
         law::JkrScales js{0, 0, 0};
         if (jkr) js = law::jkr_scales(wp.surface_energy, Ri, wp.Estar);

@@ -1,8 +1,8 @@
 // Full neighbour list without atomics (what kernels/pair_forces.hpp does)
 // against a half list with atomic updates of the partner, on the same DLVO
 // pair law and the same list, so the only difference is the accumulation
-// pattern. Answers DESIGN.md's "measure half list + atomics against a full
-// list" for the particle loop on the backend at hand.
+// pattern. It measures a half list with atomics against a full list for
+// the particle loop on the backend at hand.
 //   coagflow_bench --benchmark_filter=PairLayout
 #include <Kokkos_Core.hpp>
 

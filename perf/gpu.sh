@@ -16,8 +16,9 @@ if [ ! -x "$build/coagflow" ] && [ -f "$build/gpu-bundle.tar.xz" ]; then
   tar xJf "$build/gpu-bundle.tar.xz" -C "$build" && echo "unpacked $build/gpu-bundle.tar.xz"
 fi
 # The tests find the sources and the program through the paths they were
-# built with (COAGFLOW_SOURCE_DIR, COAGFLOW_BINARY_DIR): point those at this copy.
-built_root=$(cat "$build/built_root" 2>/dev/null || echo /work/main)
+# built with (COAGFLOW_SOURCE_DIR, COAGFLOW_BINARY_DIR; the bundle records
+# them in built_root): point those at this copy.
+built_root=$(cat "$build/built_root" 2>/dev/null || echo "$root")
 if [ "$root" != "$built_root" ] && [ ! -e "$built_root" ] && mkdir -p "$(dirname "$built_root")" 2>/dev/null; then
   ln -s "$root" "$built_root" && echo "linked $built_root -> $root (the tests' built-in paths)"
 fi

@@ -18,7 +18,9 @@ export PATH=/usr/bin:$PATH NVCC_WRAPPER_DEFAULT_COMPILER=g++-11
 cd "$root"
 perf=OFF
 [ "${BENCH:-0}" = 1 ] && perf=ON
-cmake --preset cuda -DCOAGFLOW_BUILD_PERF=$perf "$@"
+# The cache's Kokkos and compiler wrapper (the preset names the default cache).
+cmake --preset cuda -DCOAGFLOW_BUILD_PERF=$perf -DCMAKE_PREFIX_PATH="$cache/kokkos-cuda" \
+  -DCMAKE_CXX_COMPILER="$cache/kokkos-src/bin/nvcc_wrapper" "$@"
 # TARGETS: what to compile (default everything; CI compiles the library and
 # the program, which hold every kernel, to stay inside its time budget).
 if [ -n "${TARGETS:-}" ]; then

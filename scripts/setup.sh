@@ -13,6 +13,9 @@ want_cuda=0
 mkdir -p "$cache"
 
 sudo_if() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
+# apt waits up to 10 minutes for another apt or dpkg (an unattended upgrade)
+# to release its lock, instead of failing at once.
+apt_wait=(-o DPkg::Lock::Timeout=600)
 
 pkgs=(build-essential cmake git pkg-config libeigen3-dev libhdf5-dev hdf5-tools
       libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev
@@ -24,14 +27,20 @@ for p in "${pkgs[@]}"; do
 done
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}"
-  sudo_if apt-get update -qq
-  sudo_if env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
+  sudo_if apt-get "${apt_wait[@]}" update -qq
+  sudo_if env DEBIAN_FRONTEND=noninteractive apt-get "${apt_wait[@]}" install -y -qq "${missing[@]}"
 fi
 
 # Private apt configuration for source (and non-free) packages, so the
 # system's own apt setup is untouched.
 private_apt() {  # $1 = dir, $2 = Types, $3 = Components
-  local d=$1; mkdir -p "$d/sources.list.d" "$d/lists/partial"
+  local d=$1
+  if [ ! -f /etc/apt/sources.list.d/debian.sources ]; then
+    echo "setup: /etc/apt/sources.list.d/debian.sources not found: this script reads Debian bookworm's" \
+         "deb822 sources to fetch the trilinos source package (and CUDA from non-free)" >&2
+    exit 1
+  fi
+  mkdir -p "$d/sources.list.d" "$d/lists/partial"
   sed -e "s/^Types:.*/Types: $2/" -e "s/^Components:.*/Components: $3/" \
     /etc/apt/sources.list.d/debian.sources > "$d/sources.list.d/debian.sources"
   echo "-o Dir::Etc::SourceParts=$d/sources.list.d -o Dir::Etc::SourceList=/dev/null -o Dir::State::Lists=$d/lists"
@@ -44,7 +53,7 @@ build_kokkos() {  # $1 = prefix, rest = extra cmake args
   if [ -z "$src" ]; then
     local opts; opts=$(private_apt "$cache/apt-src" deb-src main)
     # shellcheck disable=SC2086
-    apt-get $opts update -qq
+    apt-get "${apt_wait[@]}" $opts update -qq
     mkdir -p "$cache/trilinos" && (cd "$cache/trilinos" &&
       # shellcheck disable=SC2086
       apt-get $opts source --download-only trilinos >/dev/null)
@@ -54,14 +63,18 @@ build_kokkos() {  # $1 = prefix, rest = extra cmake args
     mv "$cache/kokkos-src.tmp" "$cache/kokkos-src"
     rm -rf "$cache/trilinos"
   fi
-  local bdir="$prefix.build"
+  local bdir="$prefix.build" log="$prefix.build.log"
   rm -rf "$bdir"
-  cmake -S "$cache/kokkos-src" -B "$bdir" -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_INSTALL_PREFIX="$prefix" -DKokkos_ENABLE_SERIAL=ON \
-    -DCMAKE_CXX_STANDARD=17 -DBUILD_SHARED_LIBS=OFF "$@" >/dev/null
-  cmake --build "$bdir" -j "$(nproc)" >/dev/null
-  cmake --install "$bdir" >/dev/null
-  rm -rf "$bdir"
+  # Quiet unless it fails: then the last lines of its output say why.
+  if ! { cmake -S "$cache/kokkos-src" -B "$bdir" -DCMAKE_BUILD_TYPE=Release \
+           -DCMAKE_INSTALL_PREFIX="$prefix" -DKokkos_ENABLE_SERIAL=ON \
+           -DCMAKE_CXX_STANDARD=17 -DBUILD_SHARED_LIBS=OFF "$@" &&
+         cmake --build "$bdir" -j "$(nproc)" && cmake --install "$bdir"; } >"$log" 2>&1; then
+    echo "setup: building Kokkos into $prefix failed; the end of $log:" >&2
+    tail -n 40 "$log" >&2
+    exit 1
+  fi
+  rm -rf "$bdir" "$log"
 }
 
 kokkos_omp="$cache/kokkos-openmp"
@@ -75,9 +88,9 @@ if [ $want_cuda = 1 ]; then
   if ! [ -x /usr/bin/nvcc ]; then
     opts=$(private_apt "$cache/apt-nonfree" deb "main contrib non-free")
     # shellcheck disable=SC2086
-    sudo_if apt-get $opts update -qq
+    sudo_if apt-get "${apt_wait[@]}" $opts update -qq
     # shellcheck disable=SC2086
-    sudo_if env DEBIAN_FRONTEND=noninteractive apt-get $opts install -y -qq nvidia-cuda-toolkit g++-11
+    sudo_if env DEBIAN_FRONTEND=noninteractive apt-get "${apt_wait[@]}" $opts install -y -qq nvidia-cuda-toolkit g++-11
   fi
   kokkos_cuda="$cache/kokkos-cuda"
   if [ ! -f "$kokkos_cuda/.done" ]; then

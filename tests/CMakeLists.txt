@@ -11,20 +11,29 @@ foreach(src ${COAGFLOW_TEST_SOURCES})
                                              COAGFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
 endforeach()
+# The tests that two code paths give the same bits (docs/determinism.md) run
+# on 1 and 4 threads too (names ending in .threads1 and .threads4).
+foreach(name test_contact_records test_fused_steps test_home_shares test_pair_kernel test_spatial_sort)
+  foreach(threads 1 4)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_SUFFIX ".threads${threads}"
+                         PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=${threads};OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")
+  endforeach()
+endforeach()
 # End-to-end tests run the program itself.
 if(TARGET coagflow AND TARGET test_cli_run)
   add_dependencies(test_cli_run coagflow)
 endif()
 # Checks written in Python (numpy, h5py): they run the program and read its
-# run folder with readers of their own. The interpreter must have numpy and
-# h5py (Debian's python3-numpy and python3-h5py, from scripts/setup.sh): a
-# python3 ahead in PATH (pyenv, a virtual environment) may lack them.
+# run folder with readers of their own. The interpreter must have numpy,
+# h5py and matplotlib (Debian's python3-numpy, python3-h5py and
+# python3-matplotlib, from scripts/setup.sh): a python3 ahead in PATH (pyenv,
+# a virtual environment) may lack them.
 if(TARGET coagflow)
   set(COAGFLOW_PYTHON "" CACHE FILEPATH "python3 with numpy and h5py, for the script tests")
   if(NOT COAGFLOW_PYTHON)
     find_program(COAGFLOW_PYTHON_IN_PATH NAMES python3)
     foreach(candidate ${COAGFLOW_PYTHON_IN_PATH} /usr/bin/python3)
-      execute_process(COMMAND ${candidate} -c "import numpy, h5py, tomllib" RESULT_VARIABLE no_modules
+      execute_process(COMMAND ${candidate} -c "import numpy, h5py, tomllib, matplotlib" RESULT_VARIABLE no_modules
                       OUTPUT_QUIET ERROR_QUIET)
       if(no_modules EQUAL 0)
         set(COAGFLOW_PYTHON ${candidate} CACHE FILEPATH "python3 with numpy and h5py, for the script tests" FORCE)
@@ -39,7 +48,9 @@ if(TARGET coagflow)
   set(COAGFLOW_SCRIPT_TESTS
       "ClusterCounts.MatchABruteForceReferenceFromTheSnapshots=cluster_reference.py"
       "Summary.RecomputedFromTheTimeSeries=summary_reference.py"
-      "SceneFuzz.EveryMutatedSceneEndsAsTheInterfaceSays=scene_fuzz.py")
+      "SceneFuzz.EveryMutatedSceneEndsAsTheInterfaceSays=scene_fuzz.py"
+      "Determinism.ThreadCountsChangeOnlyWhatTheContractAllows=threads_agree.py"
+      "PlotRun.PicturesHoldTheRunsData=plot_run_check.py")
   # A device-layout build (COAGFLOW_DEVICE_LAYOUT, core/layout.hpp) checks
   # that it gives the host layout's bits, against the host-layout build in
   # COAGFLOW_REFERENCE_BUILD (the device-layout preset names build/openmp).

@@ -12,7 +12,7 @@ hysteresis"):
     and one in contact has a gap below deltaC of the wall's JKR scales.
 The reference builds the bond graph both ways, every pair of every frame by
 brute force in numpy (periodic in x and z), from the paper's JKR scales
-(PHYSICS.md §6) computed here: the sure graph (overlap >= 0, gap <= 0) and
+(docs/physics.md §6) computed here: the sure graph (overlap >= 0, gap <= 0) and
 the possible one (overlap >= -deltaC, gap <= deltaC). n_clusters, n_p and
 n_w must lie between their values on the two graphs (exactly equal where
 the two agree, which most frames must), and the snapshot's cluster_id must
@@ -68,7 +68,7 @@ progress = false
 
 
 def delta_c(gamma, r_star, e_star):
-    """JKR critical (pull-off) overlap magnitude, PHYSICS.md §6 (eqs. 13-18)."""
+    """JKR critical (pull-off) overlap magnitude, docs/physics.md §6 (eqs. 13-18)."""
     a0 = (9 * math.pi * gamma * r_star**2 / e_star) ** (1 / 3)
     return a0**2 / (2 * 6 ** (1 / 3) * r_star)
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Scene fuzzing: generated mutations of valid scenes and of --set overrides,
-each through the program, must end as INTERFACE.md says:
+each through the program, must end as README.md and docs/scenes.md say:
   - exit 0 (valid), 2 (a bad scene) or, for a run, 3 (a valid scene that went
     unstable); never a crash (a signal, exit 1), a hang (the time limit) or a
     sanitizer report;

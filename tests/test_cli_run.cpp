@@ -92,6 +92,11 @@ TEST_F(Cli, ExitCodesAndMessages) {
   EXPECT_EQ(run("check " + write_scene("typo.toml", "[flow]\nshear_rat = 1e5\n"), &err), 2);
   EXPECT_NE(err.find("shear_rate"), std::string::npos) << "did-you-mean suggestion: " << err;
   EXPECT_EQ(run("run " + work_dir() + "/missing.toml", &err), 2);
+  EXPECT_NE(err.find("missing.toml: cannot read the scene file (no such file)"), std::string::npos) << err;
+  EXPECT_EQ(run("run /dev/null -o " + work_dir() + "/null.run", &err), 2);
+  EXPECT_NE(err.find("/dev/null: cannot read the scene file (not a regular file"), std::string::npos) << err;
+  EXPECT_EQ(run("check " + work_dir(), &err), 2);
+  EXPECT_NE(err.find("(it is a folder)"), std::string::npos) << err;
   EXPECT_EQ(run("frobnicate", &err), 2);
   EXPECT_EQ(run("--version", &err), 0);
 }

@@ -1,4 +1,4 @@
-// Colloidal interactions through the real time stepper (PHYSICS.md §6):
+// Colloidal interactions through the real time stepper (docs/physics.md §6):
 // snap-in and pull-off of a JKR pair, Hertz collisions (energy, restitution),
 // the DLVO barrier, and the independence of trajectories from the
 // neighbour-list rebuild schedule.
@@ -57,7 +57,7 @@ law::JkrScales pair_scales(const TestSystem& s) {
 // (prescribed positions, zero velocities, pair loop evaluated directly), the
 // largest tensile force it sustains is F_C; it breaks at -deltaC, where the
 // force is -(5/9) F_C, and then feels the capped van der Waals force
-// -(8/9) F_C (the documented step at breaking, PHYSICS.md §6).
+// -(8/9) F_C (the documented step at breaking, docs/physics.md §6).
 // Drag (implicit) and the contact damping bring the pair to rest; the static
 // state depends on neither. Lubrication is off: it only slows the approach
 // (~10x at the 1 nm start, where its clamp at eps_in R acts) and the

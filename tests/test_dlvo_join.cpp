@@ -1,5 +1,5 @@
 // Unit tests of the DLVO-JKR join (h0) and the DLVO cut-off gap
-// (PHYSICS.md §6 [choice]): force continuity at contact formation, the
+// (docs/physics.md §6 [choice]): force continuity at contact formation, the
 // psi = 0 closed-form estimate of h0, and the cut-off's defining property.
 #include <gtest/gtest.h>
 

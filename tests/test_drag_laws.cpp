@@ -1,5 +1,5 @@
-// Unit tests of Stokes drag and fluid torque (kernels/drag.hpp, PHYSICS.md §3)
-// and the relaxation times quoted in PHYSICS.md §8.
+// Unit tests of Stokes drag and fluid torque (kernels/drag.hpp, docs/physics.md §3)
+// and the relaxation times quoted in docs/physics.md §8.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -54,7 +54,7 @@ TEST(Drag, TorqueVanishesAtHalfTheVorticity) {
   EXPECT_NEAR(M2.y, -2 * kPi * kEta * 8 * R * R * R, kTol * std::fabs(M2.y));
 }
 
-// PHYSICS.md §8 at Rp = 125 nm, rho = 1000: m = 8.2e-18 kg, Stokes
+// docs/physics.md §8 at Rp = 125 nm, rho = 1000: m = 8.2e-18 kg, Stokes
 // relaxation m/(6 pi eta R) = 3.5e-9 s, rotational I/(8 pi eta R^3) = 1e-9 s.
 TEST(Drag, RelaxationTimesMatchPhysicsSection8) {
   const Real R = 125e-9, rho = 1000;

@@ -1,5 +1,5 @@
 // Plane Couette flow: start-up from rest against the series solution, the
-// steady linear profile, and the wall forces (the viscometer of PHYSICS.md §7).
+// steady linear profile, and the wall forces (the viscometer of docs/physics.md §7).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // Unit tests of the JKR / Hertz contact laws, the normal damping and the
-// effective moduli (PHYSICS.md §6, §8): the closed-form contact radius against
+// effective moduli (docs/physics.md §6, §8): the closed-form contact radius against
 // an independent solve of the implicit relation, the characteristic points of
 // the JKR curve, energy consistency (finite differences and Johnson's
 // elastic + surface energy), and a device evaluation.

@@ -1,5 +1,5 @@
 // Lubrication through the force kernels and the time integrator:
-//  - the pair and wall loops give F_j = -F_i = c (w.n) n with the PHYSICS.md §5
+//  - the pair and wall loops give F_j = -F_i = c (w.n) n with the docs/physics.md §5
 //    coefficient, zero at and beyond eps_out, and the unequal-sphere form
 //    reduces to the equal-sphere one at lambda = 1;
 //  - the implicit resistance operator is symmetric positive definite, CG
@@ -57,7 +57,7 @@ Scene quiet_scene() {
 LD mass_of(LD R) { return LD(4) / 3 * LD(kPi) * R * R * R * 1000; }
 
 // ---------------------------------------------------------------- references
-// The resistance laws of PHYSICS.md §5 written out again in long double
+// The resistance laws of docs/physics.md §5 written out again in long double
 // (independent of kernels/lubrication.hpp), with their antiderivatives.
 enum class Law { PairFull, PairLeading, WallCoxBrenner };
 
@@ -265,7 +265,7 @@ KernelForces pair_kernel(TestSystem& s) {
   return k;
 }
 
-// Jeffrey-Onishi X for lambda = Rj/Ri at xi (PHYSICS.md §5), in long double.
+// Jeffrey-Onishi X for lambda = Rj/Ri at xi (docs/physics.md §5), in long double.
 LD jo_X(LD xi, LD l) {
   const LD q = (1 + l) * (1 + l) * (1 + l);
   const LD L = -std::log(xi);
@@ -273,7 +273,7 @@ LD jo_X(LD xi, LD l) {
          (1 + 18 * l - 29 * l * l + 18 * l * l * l + l * l * l * l) / (42 * q) * xi * L;
 }
 
-// The expected pair coefficient from the PHYSICS.md formula.
+// The expected pair coefficient from the docs/physics.md formula.
 LD expected_pair_c(LD h, LD Ri, LD Rj) {
   const LD rmin = std::min(Ri, Rj);
   if (!(h < kEpsOut * rmin)) return 0;

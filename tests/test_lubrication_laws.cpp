@@ -1,7 +1,7 @@
 // Unit tests of the lubrication resistances (kernels/lubrication.hpp):
 // Jeffrey-Onishi squeeze against the equal-sphere formula, pair symmetry,
 // the h_in/h_out window, Cox-Brenner wall limit, log-order shear terms, the
-// Goldman-Cox-Brenner wall block, and the PHYSICS.md §8 time scales.
+// Goldman-Cox-Brenner wall block, and the docs/physics.md §8 time scales.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,7 +19,7 @@ constexpr bool kDouble = sizeof(Real) == 8;
 const Real kTol = kDouble ? Real(1e-12) : Real(2e-5);
 // Relative tolerance of a short formula against its double-written reference.
 const Real kRel = kDouble ? Real(1e-10) : Real(1e-4);
-const LubricationParams kParams{1e-3, 0.01, 0.5};  // PHYSICS.md §5 defaults, water
+const LubricationParams kParams{1e-3, 0.01, 0.5};  // docs/physics.md §5 defaults, water
 
 Real six_pi_eta_R(Real R) { return 6 * kPi * kParams.viscosity * R; }
 
@@ -256,7 +256,7 @@ TEST(LubricationWallShear, CoupledBlockIsReciprocalDissipativeAndRolls) {
   EXPECT_NEAR(norm(lub_wall_shear(U, W, n, R, ct, cr).force), 0, kRel * ct * U.x);
 }
 
-// ------------------------------------------------- PHYSICS.md §8 time scales
+// ------------------------------------------------- docs/physics.md §8 time scales
 
 // At h = eps_in R, Rp = 125 nm, rho = 1000: c/m* ~ 1.5e10 1/s for a pair and
 // ~2.9e10 1/s at a wall (2.84e10 with the eps_out value subtracted; the

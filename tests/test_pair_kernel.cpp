@@ -1,7 +1,7 @@
 // The particle-particle loop (kernels/pair_forces.hpp) driven kinematically:
 // positions and velocities are prescribed, the kernel is called directly,
 // and its forces, torques and contact springs are checked against the caps
-// and conservation laws of PHYSICS.md §6.
+// and conservation laws of docs/physics.md §6.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -195,7 +195,7 @@ TEST(PairKernel, RigidlyRotatingPairKeepsSpringsRelaxed) {
 }
 
 // A loaded spring turns with a rigidly rotating pair: in the co-rotating
-// frame the tangential force keeps its components (PHYSICS.md: "rotate it
+// frame the tangential force keeps its components (docs/physics.md: "rotate it
 // into the new tangent plane keeping its length").
 TEST(PairKernel, LoadedSpringRotatesWithThePair) {
   BondedPair bp(1.2114);

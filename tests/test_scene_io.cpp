@@ -1,5 +1,5 @@
 // Scene files: defaults, rejection of bad scenes with a message naming the
-// key, --set overrides, round trips, and the derived scales of PHYSICS.md §8.
+// key, --set overrides, round trips, and the derived scales of docs/physics.md §8.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -291,7 +291,7 @@ TEST(SceneIo, ResolvedSceneRoundTrips) {
   fs::remove_all(dir);
 }
 
-// PHYSICS.md §8 at the defaults (Rp = 125 nm, gamma = 0.1 mJ m^-2).
+// docs/physics.md §8 at the defaults (Rp = 125 nm, gamma = 0.1 mJ m^-2).
 TEST(DerivedScales, MatchPhysicsSection8AtTheDefaults) {
   const DerivedScales d = derive_scales(load_scene(""));
   EXPECT_NEAR(d.mass, 8.2e-18, 0.05e-18);
@@ -314,11 +314,11 @@ TEST(DerivedScales, MatchPhysicsSection8AtTheDefaults) {
   EXPECT_NEAR(d.L, L, 1e-12 * L);
   EXPECT_EQ(d.cells, 24);
   EXPECT_NEAR(d.dx / 125e-9, 2.563, 0.0005);
-  EXPECT_NEAR(d.viscous_explicit_limit, 1.7e-8, 0.05e-8);  // PHYSICS.md §4
+  EXPECT_NEAR(d.viscous_explicit_limit, 1.7e-8, 0.05e-8);  // docs/physics.md §4
   EXPECT_NEAR(d.debye_length, 10e-9, 1e-18);
   EXPECT_NEAR(d.fluid_dt, 1e-7, 1e-20);
   EXPECT_EQ(d.particle_steps_per_fluid_step, 1000);
-  // Box Reynolds number ~60 at G = 1e6 (PHYSICS.md §4).
+  // Box Reynolds number ~60 at G = 1e6 (docs/physics.md §4).
   const DerivedScales fast = derive_scales(load_scene("", {"flow.shear_rate=1e6"}));
   EXPECT_NEAR(fast.reynolds_box, 59, 1);
   // End of the base case: t G phi = 3.57 at G = 1e5.
@@ -329,7 +329,7 @@ TEST(DerivedScales, MatchPhysicsSection8AtTheDefaults) {
 
 TEST(DerivedScales, JkrZeroLoadIsTheEquilibriumContact) {
   // At x = a/a0 = 1 eq. 17 gives F = 0, and eq. 15 gives the zero-load
-  // overlap (2/3) 6^(1/3) delta_C of PHYSICS.md §6.
+  // overlap (2/3) 6^(1/3) delta_C of docs/physics.md §6.
   const DerivedScales d = derive_scales(load_scene(""));
   const double x = 1.0;
   EXPECT_NEAR(4 * x * x * x - 4 * std::pow(x, 1.5), 0.0, 1e-15);
@@ -432,9 +432,14 @@ TEST(SceneDocs, EveryKeyIsDocumentedAndTheQuickstartRuns) {
     const auto row = docs.find("| `" + name + "` |", heading);
     EXPECT_TRUE(row != std::string::npos && row < next) << key << " is not in the [" << section << "] table";
   }
+  // The quickstart (README command 1) shows the whole model, within about a
+  // minute on 2 cores: the fluid coupled both ways, an adhesive wall, and
+  // at most 1e5 steps of 1000 particles.
   const Scene quick = load_scene((fs::path(COAGFLOW_SOURCE_DIR) / "examples" / "quickstart.toml").string());
   const DerivedScales d = derive_scales(quick);
-  EXPECT_GE(d.steps_estimate, 5000);
-  EXPECT_LE(d.steps_estimate, 20000);
-  EXPECT_EQ(quick.flow.coupling, "one-way");
+  EXPECT_GE(d.steps_estimate, 20000);
+  EXPECT_LE(d.steps_estimate, 100000);
+  EXPECT_LE(quick.scene.n_particles, 1000);
+  EXPECT_EQ(quick.flow.coupling, "two-way");
+  EXPECT_EQ(quick.walls.lower, "adhesive");
 }

@@ -1,4 +1,4 @@
-// Stability at the extremes of the parameter space (PHYSICS.md §8): bonded
+// Stability at the extremes of the parameter space (docs/physics.md §8): bonded
 // pairs at the lubrication clamp, particles pressed on both walls, a compact
 // cluster with every bond at the clamp, and a dense, strongly adhesive,
 // charged suspension in fast shear. The implicit integrator must hold all of
@@ -134,7 +134,7 @@ double gap(const std::vector<double>& x, int i, int j, double R, double L) {
 }
 
 // Hydration balance of a particle pressed on a repulsive wall with force F
-// (PHYSICS.md §6, eq. 8, with its linear continuation below contact).
+// (docs/physics.md §6, eq. 8, with its linear continuation below contact).
 double hydration_equilibrium_gap(double F, double R, const Scene& s) {
   const double k0 = kPi * R * s.walls.hydration_F0, d0 = s.walls.hydration_delta0;
   return F <= k0 * d0 ? d0 * std::log(k0 * d0 / F) : d0 - F / k0;
@@ -262,7 +262,7 @@ namespace {
 
 // A particle at the paper's radius pressed on the repulsive lower wall: the
 // hydration balance puts it at H ~ 0.004 R, inside the clamp, where the wall
-// lubrication rate is c/m ~ 2.9e10 s^-1 (PHYSICS.md §8).
+// lubrication rate is c/m ~ 2.9e10 s^-1 (docs/physics.md §8).
 std::unique_ptr<TestSystem> pressed_on_wall(Integrator integ, double dt, double push, bool rate_guard = true) {
   Scene sc;  // paper defaults, R = 125 nm, G = 1e5
   const double R = sc.particles.radius, L = 16 * R;
@@ -348,7 +348,7 @@ TEST(ExplicitStability, ClusterAtTheClampFailsAtThePaperStep) {
   auto blowup = clamped_cluster(Integrator::Explicit, 1e-10, false);
   EXPECT_THROW(blowup->run(2000), InstabilityError);
 
-  // dt = 1e-11 (~0.94 of the PHYSICS.md §8 estimate 0.72 (z+1) per 1e-10 s
+  // dt = 1e-11 (~0.94 of the docs/physics.md §8 estimate 0.72 (z+1) per 1e-10 s
   // for the centre's z = 12) holds; the implicit integrator holds at 1e-10 s.
   // Both keep all bonds and spin the near-spherical aggregate with the
   // fluid, Omega_z ~ -G/2.

@@ -265,7 +265,7 @@ TEST(Rolling, HertzContactHasNoRollingResistance) {
 // -------------------------------------------------------------- coefficients
 
 TEST(TangentialCoefficients, MatchPhysicsFormulas) {
-  // A JKR contact of two 125 nm particles (PHYSICS.md §8 values).
+  // A JKR contact of two 125 nm particles (docs/physics.md §8 values).
   const Real E = 1.6e9, nu = 0.2, R = 125e-9, gamma = 1e-4;
   const Real Rs = R / 2;
   const Real Es = 1 / (2 * (1 - nu * nu) / E);

@@ -1,4 +1,4 @@
-// Unit tests of the DLVO and hydration laws (PHYSICS.md §6, eqs. 8-11):
+// Unit tests of the DLVO and hydration laws (docs/physics.md §6, eqs. 8-11):
 // forces are -dU/dgap, near-contact and far-field limits, the continuation of
 // the hydration force into overlap, and device-callability.
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@ using namespace coagflow::law;
 
 namespace {
 
-// Paper values (PHYSICS.md §8).
+// Paper values (docs/physics.md §8).
 constexpr double kA = 1.3e-20;      // Hamaker constant, J
 constexpr double kRp = 125e-9;      // primary radius, m
 constexpr double kRbig = 400e-9;    // the paper's other radius, for unequal pairs
@@ -181,7 +181,7 @@ TEST(Hydration, ForceIsMinusEnergyGradientIncludingOverlapContinuation) {
 
 TEST(Hydration, PaperFormAndLinearContinuation) {
   const HydrationParams p{2e8, 3e-10};
-  const double k0 = kPi * kRp * p.F0;  // contact stiffness, PHYSICS.md §8 quotes ~79 N/m
+  const double k0 = kPi * kRp * p.F0;  // contact stiffness, docs/physics.md §8 quotes ~79 N/m
   EXPECT_NEAR(k0, 79.0, 0.5);
   const double H = 0.5e-9;
   EXPECT_NEAR(hydration_force(H, kRp, p), k0 * p.delta0 * std::exp(-H / p.delta0), tol(1e-12, 1e-6) * k0 * p.delta0);

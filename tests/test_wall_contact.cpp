@@ -1,4 +1,4 @@
-// A particle on the lower wall through the real time stepper (PHYSICS.md §6):
+// A particle on the lower wall through the real time stepper (docs/physics.md §6):
 // on the adhesive wall it settles at the JKR zero-load overlap, sticks
 // against a tangential pull below the sliding limit mu |F_ne + 2 F_C| and
 // slides above it; on the repulsive wall (hydration only, no tangential

@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""What the thread count changes (docs/determinism.md):
+  - an explicit one-way run at 1, 2 and 4 threads ends in the same bits
+    (every checkpoint array) with the same counts in every time-series row;
+  - implicit and two-way runs, run twice at 4 threads, end in the same bits;
+  - an implicit run at 1 and at 4 threads agrees to round-off, not to the
+    bit (its dot products are parallel sums): the positions differ by less
+    than 1e-9 particle radii after the run.
+The scene coagulates and fouls (contacts form and break, particles hold to
+the adhesive wall). The time series' sums (kinetic energy, R_g) are
+diagnostics summed per thread and are not compared; the counts are.
+
+usage: threads_agree.py COAGFLOW WORK_DIR
+"""
+import csv
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+from prepared_placement import placement, write_positions
+
+N, PHI, R = 300, 0.2, 125e-9
+L, POSITIONS = placement(N, PHI, R, 25, -1e-6 * R, seed=7, doublets=20)
+SCENE = f"""
+[scene]
+n_particles = {N}
+positions = "positions.csv"
+box = {L!r}
+[particles]
+radius = {R}
+surface_energy = 1e-3
+[walls]
+lower = "adhesive"
+surface_energy = 1e-3
+[flow]
+shear_rate = 1e6
+[time]
+dt = 1e-10
+[output]
+interval_tGphi = 0.01
+snapshot_interval_tGphi = 100
+progress = false
+"""
+EXPLICIT = ['flow.coupling="one-way"', 'time.integrator="explicit"', "time.dt=2.5e-11", "time.end_tGphi=0.1"]
+IMPLICIT = ['flow.coupling="one-way"', "time.end_tGphi=0.1"]
+TWO_WAY = ['flow.coupling="two-way"', "time.end_tGphi=0.04"]
+COUNTS = ["step", "t", "n_clusters", "n_p", "n_w", "largest_cluster", "neighbor_rebuilds", "wall_contacts",
+          "cg_iterations"]
+
+
+def run(exe, scene, out, threads, sets):
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="false")
+    cmd = [exe, "run", scene, "-o", out, "--force"] + sum((["--set", s] for s in sets), [])
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} exited {done.returncode}:\n{done.stderr}")
+    return out
+
+
+def state(run_dir):
+    arrays = {}
+    with h5py.File(os.path.join(run_dir, "checkpoint.h5"), "r") as f:
+        f.visititems(lambda n, o: arrays.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+    return arrays
+
+
+def counts(run_dir):
+    with open(os.path.join(run_dir, "timeseries.csv")) as f:
+        return [[row[c] for c in COUNTS] for row in csv.DictReader(f)]
+
+
+def same_bits(a, b):
+    sa, sb = state(a), state(b)
+    differ = [k for k in sorted(set(sa) | set(sb))
+              if k not in sa or k not in sb or np.asarray(sa[k]).tobytes() != np.asarray(sb[k]).tobytes()]
+    if counts(a) != counts(b):
+        differ.append("timeseries counts")
+    return differ
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    exe, work = sys.argv[1:]
+    os.makedirs(work, exist_ok=True)
+    scene = os.path.join(work, "scene.toml")
+    with open(scene, "w") as f:
+        f.write(SCENE)
+    write_positions(os.path.join(work, "positions.csv"), POSITIONS)
+    failures = []
+
+    def expect_same(what, a, b):
+        differ = same_bits(a, b)
+        print(f"{what}: " + ("same bits" if not differ else "DIFFERENT in " + ", ".join(differ)))
+        if differ:
+            failures.append(what)
+
+    runs = {t: run(exe, scene, os.path.join(work, f"explicit.{t}"), t, EXPLICIT) for t in (1, 2, 4)}
+    expect_same("explicit, 1 against 2 threads", runs[1], runs[2])
+    expect_same("explicit, 1 against 4 threads", runs[1], runs[4])
+    for name, sets in (("implicit", IMPLICIT), ("two-way", TWO_WAY)):
+        a = run(exe, scene, os.path.join(work, f"{name}.4a"), 4, sets)
+        b = run(exe, scene, os.path.join(work, f"{name}.4b"), 4, sets)
+        expect_same(f"{name}, twice at 4 threads", a, b)
+    one = run(exe, scene, os.path.join(work, "implicit.1"), 1, IMPLICIT)
+    four = os.path.join(work, "implicit.4a")
+    x1, x4 = state(one)["real/particles/x"], state(four)["real/particles/x"]
+    worst = float(np.max(np.abs(x1 - x4))) / R
+    print(f"implicit, 1 against 4 threads: positions differ by at most {worst:.2e} R")
+    if not worst < 1e-9:
+        failures.append("implicit across thread counts beyond round-off")
+    with open(os.path.join(runs[1], "timeseries.csv")) as f:
+        last = list(csv.DictReader(f))[-1]
+    if float(last["n_p"]) == 0 or float(last["n_w"]) == 0:
+        failures.append("the scene must end with clusters and particles on the wall")
+    for line in failures:
+        print("FAIL:", line)
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
