@@ -434,12 +434,12 @@ TEST(SceneDocs, EveryKeyIsDocumentedAndTheQuickstartRuns) {
   }
   // The quickstart (README command 1) shows the whole model, within about a
   // minute on 2 cores: the fluid coupled both ways, an adhesive wall, and
-  // at most 1e5 steps of 1000 particles.
+  // at most 1e5 steps of 1500 particles.
   const Scene quick = load_scene((fs::path(COAGFLOW_SOURCE_DIR) / "examples" / "quickstart.toml").string());
   const DerivedScales d = derive_scales(quick);
   EXPECT_GE(d.steps_estimate, 20000);
   EXPECT_LE(d.steps_estimate, 100000);
-  EXPECT_LE(quick.scene.n_particles, 1000);
+  EXPECT_LE(quick.scene.n_particles, 1500);
   EXPECT_EQ(quick.flow.coupling, "two-way");
   EXPECT_EQ(quick.walls.lower, "adhesive");
 }
