@@ -43,6 +43,17 @@ find_package(nlohmann_json 3 REQUIRED)
 find_path(TOMLPLUSPLUS_INCLUDE toml++/toml.h REQUIRED)
 find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
 
+# Warnings for coagflow's own code (an error in CI: COAGFLOW_WERROR=ON).
+# Host compilers only: nvcc's host passes would warn about Kokkos' headers.
+option(COAGFLOW_WERROR "Treat compiler warnings as errors" OFF)
+set(COAGFLOW_WARNING_FLAGS "")
+if(NOT "CUDA" IN_LIST Kokkos_DEVICES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(COAGFLOW_WARNING_FLAGS -Wall -Wextra)
+  if(COAGFLOW_WERROR)
+    list(APPEND COAGFLOW_WARNING_FLAGS -Werror)
+  endif()
+endif()
+
 if(COAGFLOW_SANITIZE)
   # -fno-sanitize-recover: an undefined-behaviour report stops the program
   # (UBSan's default is to print and go on), so it fails its test.
@@ -66,6 +77,7 @@ list(FILTER COAGFLOW_LIB_SOURCES EXCLUDE REGEX ".*/drivers/main\\.cpp$")
 configure_file(${CMAKE_SOURCE_DIR}/drivers/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
 list(APPEND COAGFLOW_LIB_SOURCES ${CMAKE_BINARY_DIR}/generated/version.cpp)
 add_library(coagflow_lib STATIC ${COAGFLOW_LIB_SOURCES})
+target_compile_options(coagflow_lib PRIVATE ${COAGFLOW_WARNING_FLAGS})
 # toml++ clashes with CUDA's __noinline__ macro: its users hold no kernels,
 # so nvcc_wrapper compiles them as plain host code.
 if("CUDA" IN_LIST Kokkos_DEVICES)
@@ -122,6 +134,7 @@ endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/drivers/main.cpp)
   add_executable(coagflow drivers/main.cpp)
   target_link_libraries(coagflow PRIVATE coagflow_lib)
+  target_compile_options(coagflow PRIVATE ${COAGFLOW_WARNING_FLAGS})
 endif()
 
 if(COAGFLOW_BUILD_TESTS)

@@ -19,7 +19,9 @@
 //     their contact forms or breaks (the history itself stays in the
 //     partner's table: core/contacts.hpp).
 // The summation order is the row order, whatever the thread layout, so
-// results are bit-identical on every backend and thread count; Newton's
+// results are bit-identical on every thread count and in both layouts
+// (core/layout.hpp; another backend's maths library may round otherwise:
+// docs/determinism.md); Newton's
 // third law holds exactly (b receives the negated force of a); each thread
 // writes only its own particle's slots. Evaluating each pair once halves the
 // contact-law work against evaluating it from both sides (perf/RESULTS.md §8).
@@ -167,9 +169,10 @@ struct PairEvaluator {
 
   // The entries of row a with partners above a.
   // records: where the contacts with records go (on a CPU, without
-  // tangential lubrication), else nullptr.
-  KOKKOS_FORCEINLINE_FUNCTION void evaluate_row(int a, ContactBatch* batch, Real& ov_max, int& ovf,
-                                                RecordBatch* records = nullptr) const {
+  // tangential lubrication), else nullptr. (Both are the host layout's: the
+  // device layout passes nullptr and compiles no use of them.)
+  KOKKOS_FORCEINLINE_FUNCTION void evaluate_row(int a, [[maybe_unused]] ContactBatch* batch, Real& ov_max, int& ovf,
+                                                [[maybe_unused]] RecordBatch* records = nullptr) const {
     const int first = offsets(a);
     int k = offsets(a + 1) - 1;  // rows are sorted: partners above a come last
     // A particle without contacts (most, in a dilute scene) needs no slot
@@ -247,7 +250,7 @@ struct PairEvaluator {
   }
 
   KOKKOS_FORCEINLINE_FUNCTION void evaluate(int a, int b, int k, const Geometry& g, bool a_has_contacts,
-                                            ContactBatch* batch, Real& ov_max, int& ovf) const {
+                                            [[maybe_unused]] ContactBatch* batch, Real& ov_max, int& ovf) const {
     const Vec3 d = g.d();
     const Real u = g.u;
     const Real Ra = R(a), Rb = R(b);

@@ -7,6 +7,7 @@ foreach(src ${COAGFLOW_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/kokkos_main.cpp)
   target_link_libraries(${name} PRIVATE coagflow_lib GTest::gtest)
+  target_compile_options(${name} PRIVATE ${COAGFLOW_WARNING_FLAGS})
   target_compile_definitions(${name} PRIVATE COAGFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              COAGFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive")

@@ -179,9 +179,10 @@ TEST_F(Sweep, APointKilledInTheMiddleResumesToTheUninterruptedState) {
   Table ta = read_table(whole + "/sweep.csv"), tb = read_table(split_dir + "/sweep.csv");
   ASSERT_EQ(ta.rows.size(), tb.rows.size());
   for (size_t p = 0; p < ta.rows.size(); ++p)
-    for (const auto& column : kColumns)
-      if (column != "wall_time_s" && column != "run_dir")
-        EXPECT_EQ(ta.rows[p].at(column), tb.rows[p].at(column)) << "point " << p << ", column " << column;
+    for (const auto& column : kColumns) {
+      if (column == "wall_time_s" || column == "run_dir") continue;
+      EXPECT_EQ(ta.rows[p].at(column), tb.rows[p].at(column)) << "point " << p << ", column " << column;
+    }
 }
 
 TEST_F(Sweep, CheckValidatesEveryPointOfASweepFile) {

@@ -232,7 +232,9 @@ TEST(FusedSteps, TheGuardStopsVectorLanesAtTheSameParticle) {
     } catch (const InstabilityError& e) {
       message[fusedrun] = e.what();
     }
-    if (fusedrun) EXPECT_EQ(blocks, 0) << "the guard stops the first fused step";
+    if (fusedrun) {
+      EXPECT_EQ(blocks, 0) << "the guard stops the first fused step";
+    }
   }
   // The same particle, code and step; the fused run reports the state it
   // stored, which is the next step's opening kick and drift further on, and

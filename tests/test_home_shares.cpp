@@ -66,7 +66,9 @@ TEST(HomeShares, EveryCallRunsExactlyOnce) {
       for (int c = 0; c < count; ++c) wrong += runs(c) != 1;
       EXPECT_EQ(wrong, 0) << "count " << count << ", chunk " << chunk;
       EXPECT_EQ(total, count) << "count " << count << ", chunk " << chunk;
-      if (count > 0) EXPECT_EQ(largest, count - 1) << "count " << count << ", chunk " << chunk;
+      if (count > 0) {
+        EXPECT_EQ(largest, count - 1) << "count " << count << ", chunk " << chunk;
+      }
     }
   }
 }

@@ -125,7 +125,9 @@ std::vector<T> read_all(hid_t file, const std::string& path, hid_t mem_type, hid
   std::size_t count = 1;
   for (auto d : dims_of(file, path)) count *= d;
   std::vector<T> v(count);
-  if (count) EXPECT_GE(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << path;
+  if (count) {
+    EXPECT_GE(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << path;
+  }
   H5Dclose(ds);
   return v;
 }
@@ -749,7 +751,9 @@ TEST(KilledWriter, EveryFileInTheFolderStaysReadable) {
                   name == "checkpoint.h5" || name == "checkpoint.h5.tmp" || name.find(".snapshots.xdmf.tmp") == 0)
           << "unexpected file " << name;
 
-    if (!py.empty() && trial % 3 == 2) EXPECT_EQ(run_reader(py, dir, "--allow-unlisted"), 0);  // slow to start
+    if (!py.empty() && trial % 3 == 2) {  // slow to start
+      EXPECT_EQ(run_reader(py, dir, "--allow-unlisted"), 0);
+    }
 
     // And the run resumes from there.
     SnapshotWriter resumed(dir, 5e-6, kKillCells, true);

@@ -326,7 +326,11 @@ TEST(ElasticContact, IsJkrWhenAdhesiveAndHertzOtherwise) {
     const JkrContact h = elastic_contact(d, false, s, Rstar, Estar);
     EXPECT_EQ(h.radius, hertz_contact_radius(d, Rstar));
     EXPECT_EQ(h.force, hertz_force(d, Rstar, Estar));
-    if (f <= 0) EXPECT_EQ(h.force, Real(0));  // Hertz has no tension
-    if (f < 0) EXPECT_LT(a.force, Real(0));   // JKR holds on in tension
+    if (f <= 0) {
+      EXPECT_EQ(h.force, Real(0));  // Hertz has no tension
+    }
+    if (f < 0) {
+      EXPECT_LT(a.force, Real(0));  // JKR holds on in tension
+    }
   }
 }

@@ -386,7 +386,9 @@ TEST(LubricationKernel, WallForceIsCoxBrennerAndVanishesBeyondEpsOut) {
     EXPECT_NEAR(up(1), double(c), c_tol);
     EXPECT_EQ(lo(1), 0.0);
     EXPECT_EQ(up(0), 0.0);
-    if (eps > kEpsOut) EXPECT_EQ(F[1], 0.0) << "beyond eps_out: exactly nothing";
+    if (eps > kEpsOut) {
+      EXPECT_EQ(F[1], 0.0) << "beyond eps_out: exactly nothing";
+    }
   }
 }
 
