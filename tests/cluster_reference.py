@@ -21,16 +21,14 @@ connect.
 
 usage: cluster_reference.py COAGFLOW WORK_DIR
 """
-import csv
 import math
 import os
-import subprocess
 import sys
 
 import h5py
 import numpy as np
 
-from prepared_placement import placement, write_positions
+from run_support import prepared_scene, run, timeseries_rows
 
 R = 125e-9
 GAMMA = 1e-3
@@ -38,15 +36,7 @@ GAMMA_WALL = 1e-3
 E, NU = 1.6e9, 0.2
 N, PHI = 300, 0.2
 ON_WALL = 25  # particles placed touching the adhesive lower wall
-L, POSITIONS = placement(N, PHI, R, ON_WALL, -1e-6 * R, seed=4)
-SCENE = f"""
-[scene]
-n_particles = {N}
-positions = "positions.csv"
-box = {L!r}
-[particles]
-radius = {R}
-surface_energy = {GAMMA}
+REST = f"""surface_energy = {GAMMA}
 young_modulus = {E}
 poisson_ratio = {NU}
 [walls]
@@ -112,23 +102,14 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     exe, work = sys.argv[1:]
-    os.makedirs(work, exist_ok=True)
-    scene = os.path.join(work, "scene.toml")
-    with open(scene, "w") as f:
-        f.write(SCENE)
-    write_positions(os.path.join(work, "positions.csv"), POSITIONS)
-    run_dir = os.path.join(work, "clusters.run")
-    env = dict(os.environ, OMP_NUM_THREADS="2", OMP_PROC_BIND="false")
-    done = subprocess.run([exe, "run", scene, "-o", run_dir, "--force"], env=env, capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"coagflow run exited {done.returncode}:\n{done.stderr}")
+    scene = prepared_scene(work, N, PHI, R, ON_WALL, -1e-6 * R, seed=4, rest=REST)
+    run_dir = run(exe, scene, os.path.join(work, "clusters.run"))
 
     e_pair = E / (2 * (1 - NU**2))
     e_wall = 1 / ((1 - NU**2) / E + (1 - NU**2) / E)
     dc_pair = delta_c(GAMMA, R / 2, e_pair)
     dc_wall = delta_c(GAMMA_WALL, R, e_wall)
-    with open(os.path.join(run_dir, "timeseries.csv")) as f:
-        rows = {int(float(r["step"])): r for r in csv.DictReader(f)}
+    rows = {int(float(r["step"])): r for r in timeseries_rows(run_dir)}
 
     failures, frames, tight, clustered, fouled = [], 0, 0, 0, 0
     with h5py.File(os.path.join(run_dir, "snapshots.h5"), "r") as h5:

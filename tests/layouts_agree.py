@@ -18,67 +18,20 @@ usage: layouts_agree.py DEVICE_LAYOUT_COAGFLOW HOST_LAYOUT_COAGFLOW WORK_DIR
 """
 import csv
 import os
-import subprocess
 import sys
 
-import h5py
-import numpy as np
-
-from prepared_placement import placement, write_positions
-
-N, PHI, R = 300, 0.2, 125e-9
-# Dense and sticky, 25 particles touching the adhesive wall, 20 bonded
-# doublets: contacts form, break and hold to the wall within the runs.
-L, POSITIONS = placement(N, PHI, R, 25, -1e-6 * R, seed=7, doublets=20)
-SCENE = f"""
-[scene]
-n_particles = {N}
-positions = "positions.csv"
-box = {L!r}
-[particles]
-radius = {R}
-surface_energy = 1e-3
-[walls]
-lower = "adhesive"
-surface_energy = 1e-3
-[flow]
-shear_rate = 1e6
-[time]
-dt = 1e-10
-[output]
-interval_tGphi = 0.01
-snapshot_interval_tGphi = 100
-progress = false
-"""
+from run_support import checkpoint_differences, run, sticky_fouling_scene, timeseries_rows
 
 # name, OpenMP threads, --set overrides
 RUNS = [
-    ("explicit_one_way", "2", ['flow.coupling="one-way"', 'time.integrator="explicit"', "time.dt=2.5e-11",
-                               "time.end_tGphi=0.15"]),
-    ("explicit_tangential_lubrication", "2",
+    ("explicit_one_way", 2, ['flow.coupling="one-way"', 'time.integrator="explicit"', "time.dt=2.5e-11",
+                             "time.end_tGphi=0.15"]),
+    ("explicit_tangential_lubrication", 2,
      ['flow.coupling="one-way"', 'time.integrator="explicit"', "time.dt=2e-11", "lubrication.tangential=true",
       "time.end_tGphi=0.05"]),
-    ("implicit_one_way", "1", ['flow.coupling="one-way"', "time.end_tGphi=0.15"]),
-    ("implicit_two_way", "1", ['flow.coupling="two-way"', "time.end_tGphi=0.05"]),
+    ("implicit_one_way", 1, ['flow.coupling="one-way"', "time.end_tGphi=0.15"]),
+    ("implicit_two_way", 1, ['flow.coupling="two-way"', "time.end_tGphi=0.05"]),
 ]
-
-
-def run(exe, scene, out, threads, sets):
-    env = dict(os.environ, OMP_NUM_THREADS=threads, OMP_PROC_BIND="false")
-    cmd = [exe, "run", scene, "-o", out, "--force"]
-    for s in sets:
-        cmd += ["--set", s]
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"{' '.join(cmd)} exited {done.returncode}:\n{done.stderr}")
-
-
-def checkpoint_arrays(path):
-    arrays = {}
-    with h5py.File(path, "r") as f:
-        f.visititems(lambda name, obj: arrays.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
-        arrays.update({"@" + k: v for k, v in f.attrs.items()})
-    return arrays
 
 
 def series(path):
@@ -89,19 +42,7 @@ def series(path):
 
 
 def differences(device_dir, host_dir):
-    found = []
-    dev, host = checkpoint_arrays(f"{device_dir}/checkpoint.h5"), checkpoint_arrays(f"{host_dir}/checkpoint.h5")
-    if sorted(dev) != sorted(host):
-        found.append(f"checkpoint datasets differ: {sorted(set(dev) ^ set(host))}")
-    for name in sorted(set(dev) & set(host)):
-        a, b = np.asarray(dev[name]), np.asarray(host[name])
-        if a.shape != b.shape or a.dtype != b.dtype or a.tobytes() != b.tobytes():
-            if a.dtype.kind == "f" and a.shape == b.shape:
-                unequal = int(np.sum(a.view(np.uint8).reshape(a.size, -1) != b.view(np.uint8).reshape(b.size, -1)))
-                found.append(f"checkpoint {name}: {unequal} bytes differ, largest |difference| "
-                             f"{np.nanmax(np.abs(a - b)):.3e}")
-            else:
-                found.append(f"checkpoint {name} differs")
+    found = checkpoint_differences(device_dir, host_dir)
     sd, sh = series(f"{device_dir}/timeseries.csv"), series(f"{host_dir}/timeseries.csv")
     if sd != sh:
         first = next((i for i, (a, b) in enumerate(zip(sd, sh)) if a != b), min(len(sd), len(sh)))
@@ -115,11 +56,7 @@ def main():
     device_exe, host_exe, work = sys.argv[1:]
     if not os.access(host_exe, os.X_OK):
         sys.exit(f"no host-layout build at {host_exe}: build the openmp preset first")
-    os.makedirs(work, exist_ok=True)
-    scene = os.path.join(work, "scene.toml")
-    with open(scene, "w") as f:
-        f.write(SCENE)
-    write_positions(os.path.join(work, "positions.csv"), POSITIONS)
+    scene = sticky_fouling_scene(work)
     failures = 0
     contacts = 0
     for name, threads, sets in RUNS:
@@ -127,8 +64,7 @@ def main():
         run(device_exe, scene, dev_dir, threads, sets)
         run(host_exe, scene, host_dir, threads, sets)
         found = differences(dev_dir, host_dir)
-        with open(f"{host_dir}/timeseries.csv") as f:
-            last = list(csv.DictReader(f))[-1]
+        last = timeseries_rows(host_dir)[-1]
         print(f"{name} ({threads} thread(s), step {last['step']}, n_p {last['n_p']}, n_w {last['n_w']}): "
               + ("same bits" if not found else "DIFFERENT"))
         for line in found:

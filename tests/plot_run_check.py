@@ -7,7 +7,6 @@ state recomputed here from the frame (dispersed, in a cluster, on the wall).
 
 usage: plot_run_check.py COAGFLOW WORK_DIR
 """
-import csv
 import os
 import subprocess
 import sys
@@ -15,22 +14,14 @@ import sys
 import h5py
 import numpy as np
 
-from prepared_placement import placement, write_positions
+from run_support import prepared_scene, run, timeseries_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "scripts"))
 import plot_run  # noqa: E402
 
 N, PHI, R = 150, 0.2, 125e-9
-L, POSITIONS = placement(N, PHI, R, 12, -1e-6 * R, seed=5, doublets=10)
-SCENE = f"""
-[scene]
-n_particles = {N}
-positions = "positions.csv"
-box = {L!r}
-[particles]
-radius = {R}
-surface_energy = 1e-3
+REST = """surface_energy = 1e-3
 [walls]
 lower = "adhesive"
 [flow]
@@ -48,16 +39,8 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 def main():
     exe, work = sys.argv[1:]
-    os.makedirs(work, exist_ok=True)
-    with open(os.path.join(work, "scene.toml"), "w") as f:
-        f.write(SCENE)
-    write_positions(os.path.join(work, "positions.csv"), POSITIONS)
-    run_dir = os.path.join(work, "plot.run")
-    env = dict(os.environ, OMP_NUM_THREADS="2", OMP_PROC_BIND="false")
-    done = subprocess.run([exe, "run", os.path.join(work, "scene.toml"), "-o", run_dir, "--force"], env=env,
-                          capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"coagflow run exited {done.returncode}:\n{done.stderr}")
+    scene = prepared_scene(work, N, PHI, R, 12, -1e-6 * R, seed=5, doublets=10, rest=REST)
+    run_dir = run(exe, scene, os.path.join(work, "plot.run"))
     failures = []
     done = subprocess.run([sys.executable, os.path.join(HERE, "..", "scripts", "plot_run.py"), run_dir],
                           capture_output=True, text=True)
@@ -72,8 +55,7 @@ def main():
             failures.append(f"{name}: not a PNG of at least 400 x 400 pixels ({width} x {height})")
 
     # The time series: each panel's line against the CSV.
-    with open(os.path.join(run_dir, "timeseries.csv")) as f:
-        rows = list(csv.DictReader(f))
+    rows = timeseries_rows(run_dir)
     col = {k: np.array([float(r[k]) if r[k] else np.nan for r in rows]) for k in rows[0]}
     fig = plot_run.timeseries_figure(run_dir)
     expected = [col["Rg_z"] / R, col["n_p"] / N, col["n_w"] / N, col["eta_r"]]

@@ -11,28 +11,18 @@ must agree to 1e-8 relative.
 
 usage: summary_reference.py COAGFLOW WORK_DIR
 """
-import csv
 import json
 import math
 import os
-import subprocess
 import sys
 import tomllib
 
-from prepared_placement import placement, write_positions
+from run_support import prepared_scene, run, timeseries_rows
 
 N, PHI, R = 120, 0.2, 125e-9
 # Ten particles 2 nm above the adhesive wall: van der Waals draws them onto
 # it within the run, so that n_w crosses N/100 after t = 0.
-L, POSITIONS = placement(N, PHI, R, 10, 2e-9, seed=2)
-SCENE = f"""
-[scene]
-n_particles = {N}
-positions = "positions.csv"
-box = {L!r}
-[particles]
-radius = {R}
-surface_energy = 1e-3
+REST = """surface_energy = 1e-3
 [walls]
 lower = "adhesive"
 surface_energy = 1e-3
@@ -61,22 +51,13 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     exe, work = sys.argv[1:]
-    os.makedirs(work, exist_ok=True)
-    scene = os.path.join(work, "scene.toml")
-    with open(scene, "w") as f:
-        f.write(SCENE)
-    write_positions(os.path.join(work, "positions.csv"), POSITIONS)
-    run_dir = os.path.join(work, "summary.run")
-    env = dict(os.environ, OMP_NUM_THREADS="2", OMP_PROC_BIND="false")
-    done = subprocess.run([exe, "run", scene, "-o", run_dir, "--force"], env=env, capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"coagflow run exited {done.returncode}:\n{done.stderr}")
+    scene = prepared_scene(work, N, PHI, R, 10, 2e-9, seed=2, rest=REST)
+    run_dir = run(exe, scene, os.path.join(work, "summary.run"))
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)
     with open(os.path.join(run_dir, "scene.toml"), "rb") as f:
         resolved = tomllib.load(f)
-    with open(os.path.join(run_dir, "timeseries.csv")) as f:
-        rows = [{k: (float(v) if v != "" else math.nan) for k, v in r.items()} for r in csv.DictReader(f)]
+    rows = [{k: (float(v) if v != "" else math.nan) for k, v in r.items()} for r in timeseries_rows(run_dir)]
 
     n = resolved["scene"]["n_particles"]
     g_phi = resolved["flow"]["shear_rate"] * resolved["scene"]["volume_fraction"]

@@ -23,11 +23,7 @@ using V = std::vector<double>;
 constexpr double kR = 125e-9;
 constexpr double kL = 20 * kR;
 
-Scene quiet_scene() {
-  Scene s;
-  s.flow.shear_rate = 0;
-  return s;
-}
+using testing::quiet_scene;
 
 // Two equal spheres on the x axis, centred in the box, at surface gap h,
 // approaching each other with relative speed `approach`.

@@ -23,18 +23,7 @@ using testing::TestSystem;
 using testing::upload;
 using V = std::vector<double>;
 
-bool same_bits(const V& a, const V& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
-// Every slot's springs, after mirror_contact_histories has made them whole.
-V table_springs(const TestSystem& s) {
-  mirror_contact_histories(s.C);
-  V out = TestSystem::copy(s.C.slide);
-  for (double r : TestSystem::copy(s.C.roll)) out.push_back(r);
-  for (double t : TestSystem::copy(s.C.twist)) out.push_back(t);
-  return out;
-}
+using testing::same_bits;
 
 int loaded_records(const TestSystem& s) {
   if (!s.C.records.loaded()) return 0;
@@ -73,7 +62,7 @@ TEST(ContactRecords, ARunIsTheSameWhetherThePairLoopReadsRecordsOrSlots) {
   EXPECT_TRUE(same_bits(with_records->x(), from_slots->x()));
   EXPECT_TRUE(same_bits(with_records->v(), from_slots->v()));
   EXPECT_TRUE(same_bits(with_records->omega(), from_slots->omega()));
-  EXPECT_TRUE(same_bits(table_springs(*with_records), table_springs(*from_slots)));
+  EXPECT_TRUE(same_bits(testing::contact_springs(*with_records), testing::contact_springs(*from_slots)));
 }
 
 TEST(ContactRecords, UnequalSpheresGiveTheSameRunFromRecordsAsFromSlots) {
@@ -93,7 +82,7 @@ TEST(ContactRecords, UnequalSpheresGiveTheSameRunFromRecordsAsFromSlots) {
   EXPECT_TRUE(same_bits(with_records->x(), from_slots->x()));
   EXPECT_TRUE(same_bits(with_records->v(), from_slots->v()));
   EXPECT_TRUE(same_bits(with_records->omega(), from_slots->omega()));
-  EXPECT_TRUE(same_bits(table_springs(*with_records), table_springs(*from_slots)));
+  EXPECT_TRUE(same_bits(testing::contact_springs(*with_records), testing::contact_springs(*from_slots)));
 }
 
 // A simple-cubic block of touching spheres, bonded (seed_contacts), under
@@ -158,7 +147,7 @@ TEST(ContactRecords, WithNormalLubricationRecordsGiveTheSameRunAsSlots) {
     EXPECT_TRUE(same_bits(with_records->x(), from_slots->x()));
     EXPECT_TRUE(same_bits(with_records->v(), from_slots->v()));
     EXPECT_TRUE(same_bits(with_records->omega(), from_slots->omega()));
-    EXPECT_TRUE(same_bits(table_springs(*with_records), table_springs(*from_slots)));
+    EXPECT_TRUE(same_bits(testing::contact_springs(*with_records), testing::contact_springs(*from_slots)));
   }
 }
 
@@ -247,7 +236,7 @@ TEST(ContactRecords, AContactThatBreaksLosesItsRecordAndFormsAgainRelaxed) {
   const V sliding{0, 0, 0.5, 0, 0, -0.5}, still(6, 0.0);
   for (int k = 0; k < 20; ++k) evaluate(-1e-3 * R, sliding);
   ASSERT_EQ(loaded_records(*sys), 1);
-  const V loaded = table_springs(*sys);
+  const V loaded = testing::contact_springs(*sys);
   double spring = 0;
   for (double q : loaded) spring = std::max(spring, std::abs(q));
   ASSERT_GT(spring, 0) << "the sliding spring loads";
@@ -258,7 +247,7 @@ TEST(ContactRecords, AContactThatBreaksLosesItsRecordAndFormsAgainRelaxed) {
   EXPECT_EQ(loaded_records(*sys), 0) << "and lost its record";
   evaluate(-1e-3 * R, still);
   EXPECT_EQ(sys->contacts_of(0), 1) << "the contact formed again";
-  for (double q : table_springs(*sys)) EXPECT_EQ(q, 0.0) << "with relaxed springs";
+  for (double q : testing::contact_springs(*sys)) EXPECT_EQ(q, 0.0) << "with relaxed springs";
 }
 
 }  // namespace

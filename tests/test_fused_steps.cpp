@@ -23,17 +23,8 @@ using coagflow::testing::sheared_adhesive_suspension;
 
 namespace {
 
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
-std::vector<double> contact_springs(const TestSystem& s) {
-  mirror_contact_histories(s.C);  // every slot whole (the records' and the higher index's copies)
-  std::vector<double> out = TestSystem::copy(s.C.slide);
-  for (double r : TestSystem::copy(s.C.roll)) out.push_back(r);
-  for (double t : TestSystem::copy(s.C.twist)) out.push_back(t);
-  return out;
-}
+using coagflow::testing::contact_springs;
+using coagflow::testing::same_bits;
 
 }  // namespace
 

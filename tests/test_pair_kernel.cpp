@@ -24,12 +24,8 @@ using V = std::vector<double>;
 
 constexpr double kR = 125e-9;
 
-Scene quiet_scene() {
-  Scene s;
-  s.flow.shear_rate = 0;
-  s.lubrication.enabled = false;
-  return s;
-}
+// At rest, without lubrication.
+Scene quiet_scene() { return testing::quiet_scene(false); }
 
 // Prescribes the state, rebuilds the neighbour list and evaluates the pair
 // loop alone; springs advance by dt_history.

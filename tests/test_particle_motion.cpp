@@ -11,10 +11,9 @@ using namespace coagflow;
 using coagflow::testing::make_system;
 
 namespace {
+// At rest, without lubrication and the pair forces.
 Scene quiet_scene() {
-  Scene s;
-  s.flow.shear_rate = 0;
-  s.lubrication.enabled = false;
+  Scene s = coagflow::testing::quiet_scene(false);
   s.particles.hamaker = 0;
   s.particles.surface_energy = 0;
   return s;

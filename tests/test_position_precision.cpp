@@ -32,12 +32,8 @@ constexpr double kL = 200 * kR;  // 25 um: float positions at the far side resol
 // The spacing of representable positions at the far side of the box.
 double position_quantum() { return kL * std::numeric_limits<PosReal>::epsilon(); }
 
-Scene quiet_scene() {
-  Scene s;
-  s.flow.shear_rate = 0;
-  s.lubrication.enabled = false;
-  return s;
-}
+// At rest, without lubrication.
+Scene quiet_scene() { return testing::quiet_scene(false); }
 
 // x-force on particle 0 of a bonded equal pair along x, centred at (cx, cy, cz)
 // with the given overlap; the contact is formed pressed, then pulled to the overlap.

@@ -2,6 +2,7 @@
 // Small systems for integration tests: particles at given positions with
 // given velocities, the scene's interaction laws, and a TimeStepper.
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <random>
 #include <vector>
@@ -46,6 +47,31 @@ struct TestSystem {
     return std::vector<double>(h.data(), h.data() + h.size());
   }
 };
+
+// A scene at rest: no shear, lubrication on or off, everything else the
+// paper's base case.
+inline Scene quiet_scene(bool lubrication = true) {
+  Scene s;
+  s.flow.shear_rate = 0;
+  s.lubrication.enabled = lubrication;
+  return s;
+}
+
+// Two arrays hold the same bits (not merely equal values: -0 and 0 differ).
+inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// Every contact slot's springs (slide, roll, twist), after
+// mirror_contact_histories has made each slot whole (the records' and the
+// higher index's copies).
+inline std::vector<double> contact_springs(const TestSystem& s) {
+  mirror_contact_histories(s.C);
+  std::vector<double> out = TestSystem::copy(s.C.slide);
+  for (double r : TestSystem::copy(s.C.roll)) out.push_back(r);
+  for (double t : TestSystem::copy(s.C.twist)) out.push_back(t);
+  return out;
+}
 
 // Overwrites a View's entries, in storage order, with the given doubles.
 template <class View>

@@ -12,38 +12,14 @@ diagnostics summed per thread and are not compared; the counts are.
 
 usage: threads_agree.py COAGFLOW WORK_DIR
 """
-import csv
 import os
-import subprocess
 import sys
 
-import h5py
 import numpy as np
 
-from prepared_placement import placement, write_positions
+from run_support import STICKY_R, checkpoint_arrays, checkpoint_differences, run, sticky_fouling_scene, \
+    timeseries_rows
 
-N, PHI, R = 300, 0.2, 125e-9
-L, POSITIONS = placement(N, PHI, R, 25, -1e-6 * R, seed=7, doublets=20)
-SCENE = f"""
-[scene]
-n_particles = {N}
-positions = "positions.csv"
-box = {L!r}
-[particles]
-radius = {R}
-surface_energy = 1e-3
-[walls]
-lower = "adhesive"
-surface_energy = 1e-3
-[flow]
-shear_rate = 1e6
-[time]
-dt = 1e-10
-[output]
-interval_tGphi = 0.01
-snapshot_interval_tGphi = 100
-progress = false
-"""
 EXPLICIT = ['flow.coupling="one-way"', 'time.integrator="explicit"', "time.dt=2.5e-11", "time.end_tGphi=0.1"]
 IMPLICIT = ['flow.coupling="one-way"', "time.end_tGphi=0.1"]
 TWO_WAY = ['flow.coupling="two-way"', "time.end_tGphi=0.04"]
@@ -51,31 +27,12 @@ COUNTS = ["step", "t", "n_clusters", "n_p", "n_w", "largest_cluster", "neighbor_
           "cg_iterations"]
 
 
-def run(exe, scene, out, threads, sets):
-    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="false")
-    cmd = [exe, "run", scene, "-o", out, "--force"] + sum((["--set", s] for s in sets), [])
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"{' '.join(cmd)} exited {done.returncode}:\n{done.stderr}")
-    return out
-
-
-def state(run_dir):
-    arrays = {}
-    with h5py.File(os.path.join(run_dir, "checkpoint.h5"), "r") as f:
-        f.visititems(lambda n, o: arrays.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
-    return arrays
-
-
 def counts(run_dir):
-    with open(os.path.join(run_dir, "timeseries.csv")) as f:
-        return [[row[c] for c in COUNTS] for row in csv.DictReader(f)]
+    return [[row[c] for c in COUNTS] for row in timeseries_rows(run_dir)]
 
 
 def same_bits(a, b):
-    sa, sb = state(a), state(b)
-    differ = [k for k in sorted(set(sa) | set(sb))
-              if k not in sa or k not in sb or np.asarray(sa[k]).tobytes() != np.asarray(sb[k]).tobytes()]
+    differ = checkpoint_differences(a, b)
     if counts(a) != counts(b):
         differ.append("timeseries counts")
     return differ
@@ -85,11 +42,7 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     exe, work = sys.argv[1:]
-    os.makedirs(work, exist_ok=True)
-    scene = os.path.join(work, "scene.toml")
-    with open(scene, "w") as f:
-        f.write(SCENE)
-    write_positions(os.path.join(work, "positions.csv"), POSITIONS)
+    scene = sticky_fouling_scene(work)
     failures = []
 
     def expect_same(what, a, b):
@@ -107,13 +60,12 @@ def main():
         expect_same(f"{name}, twice at 4 threads", a, b)
     one = run(exe, scene, os.path.join(work, "implicit.1"), 1, IMPLICIT)
     four = os.path.join(work, "implicit.4a")
-    x1, x4 = state(one)["real/particles/x"], state(four)["real/particles/x"]
-    worst = float(np.max(np.abs(x1 - x4))) / R
+    x1, x4 = checkpoint_arrays(one)["real/particles/x"], checkpoint_arrays(four)["real/particles/x"]
+    worst = float(np.max(np.abs(x1 - x4))) / STICKY_R
     print(f"implicit, 1 against 4 threads: positions differ by at most {worst:.2e} R")
     if not worst < 1e-9:
         failures.append("implicit across thread counts beyond round-off")
-    with open(os.path.join(runs[1], "timeseries.csv")) as f:
-        last = list(csv.DictReader(f))[-1]
+    last = timeseries_rows(runs[1])[-1]
     if float(last["n_p"]) == 0 or float(last["n_w"]) == 0:
         failures.append("the scene must end with clusters and particles on the wall")
     for line in failures:
