@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "core/types.hpp"
 #include "core/vec3.hpp"
@@ -54,27 +55,31 @@ struct Box {
   PosReal L = 0;
   // Minimum-image difference along a periodic axis, in the type it is given.
   // Call it on the difference of two positions (PosReal) and round after.
+  // Selects, not branches: the record batches' vector lanes take it too
+  // (kernels/record_batch.hpp).
   template <class T>
-  KOKKOS_INLINE_FUNCTION T wrap_delta(T d) const {
+  KOKKOS_FORCEINLINE_FUNCTION T wrap_delta(T d) const {
     const T half = T(0.5) * T(L);
-    if (d > half) return d - T(L);
-    if (d < -half) return d + T(L);
-    return d;
+    return d > half ? d - T(L) : (d < -half ? d + T(L) : d);
   }
   KOKKOS_INLINE_FUNCTION PosReal wrap_position(PosReal p) const {
     if (p >= L) return p - L;
     if (p < 0) return p + L;
     return p;
   }
-  // The minimum-image vector from position a to position b, computed in
-  // PosReal and rounded to Real only once short.
-  template <class Positions>
+  // The minimum-image vector from particle a to particle b of the position
+  // rows x (n x 3), computed in PosReal and rounded to Real only once short.
+  // An array and indices, not row pointers: GCC vectorizes the loads of
+  // x[3 a + k] in the record batches' lanes, not those of (x + 3 a)[k].
+  KOKKOS_FORCEINLINE_FUNCTION void delta(const PosReal* x, int a, int b, Real& dx, Real& dy, Real& dz) const {
+    dx = Real(wrap_delta(x[3 * b] - x[3 * a]));
+    dy = Real(x[3 * b + 1] - x[3 * a + 1]);
+    dz = Real(wrap_delta(x[3 * b + 2] - x[3 * a + 2]));
+  }
+  // The same for a position View (its rows are unpadded: Particles checks).
+  template <class Positions, class = std::enable_if_t<Kokkos::is_view<Positions>::value>>
   KOKKOS_FORCEINLINE_FUNCTION void delta(const Positions& x, int a, int b, Real& dx, Real& dy, Real& dz) const {
-    const PosReal* xa = row3(x, a);
-    const PosReal* xb = row3(x, b);
-    dx = Real(wrap_delta(xb[0] - xa[0]));
-    dy = Real(xb[1] - xa[1]);
-    dz = Real(wrap_delta(xb[2] - xa[2]));
+    delta(x.data(), a, b, dx, dy, dz);
   }
 };
 

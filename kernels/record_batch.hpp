@@ -91,14 +91,10 @@ struct RecordBatch {
   KOKKOS_FORCEINLINE_FUNCTION void solve(int c, const PosReal* x, const Real* v, const Real* om, const Real* mass,
                                          const Real* springs, PosReal L, const PairLawParams& pp, Real dt) {
     const int ia = a[c], ib = b[c];
-    // Box::delta, norm() and (1 / u) d written out in scalars: Vec3 locals
-    // here kept the loop from vectorizing (omp simd gave each lane's copy a
-    // place in memory).
-    const PosReal half = PosReal(0.5) * L;
-    const PosReal ddx = x[3 * ib] - x[3 * ia], ddz = x[3 * ib + 2] - x[3 * ia + 2];
-    const Real dx = Real(ddx > half ? ddx - L : (ddx < -half ? ddx + L : ddx));
-    const Real dy = Real(x[3 * ib + 1] - x[3 * ia + 1]);
-    const Real dz = Real(ddz > half ? ddz - L : (ddz < -half ? ddz + L : ddz));
+    // norm() and (1 / u) d written out in scalars: Vec3 locals here kept the
+    // loop from vectorizing (omp simd gave each lane's copy a place in memory).
+    Real dx, dy, dz;
+    Box{L}.delta(x, ia, ib, dx, dy, dz);
     const Real u = math::sqrt(dx * dx + dy * dy + dz * dz);
     const Real inv_u = Real(1) / u;
     const Real Ra_ = Ra[c], Rb_ = Rb[c];
