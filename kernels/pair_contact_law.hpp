@@ -18,12 +18,8 @@
 
 namespace coagflow::law {
 
-// A contact's history, in the pair's canonical orientation (seen from a).
-struct PairSprings {
-  Vec3 slide;      // sliding spring xi (m)
-  Vec3 roll;       // rolling angle vector theta_R (rad)
-  Real twist = 0;  // twisting angle (rad)
-};
+// A pair contact's history, in the pair's canonical orientation (seen from a).
+using PairSprings = ContactSprings;
 
 // What the pair's lubrication adds (the caller computes the coefficients:
 // they need the logarithm of the gap, which has no vector form here).
@@ -90,24 +86,11 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Rea
                                             pp.rolling_angle, ec.root)
               : tangential_coefficients(ec.radius, js.a0, pp.Gstar, etaN, ec.force, js.FC, Rstar, pp.friction,
                                         pp.rolling_angle, adhesive ? ec.root : Real(-1));
-    if (kFull || pp.sliding) {
-      const SlidingResult sr = sliding_force(old.slide, n, wt, tc.kT, tc.etaT, tc.Fcrit, dt);
-      Ft += sr.force;
-      springs.slide = sr.spring;
-    }
-    const Vec3 dOm = oma - omb;
-    if (kFull || pp.twisting) {
-      const TwistResult tr = twisting_moment(old.twist, dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt);
-      Ma += tr.moment * n;
-      springs.twist = tr.angle;
-    }
     // The full model is JKR, where kR = 4 F_C y^3 R* > 0 always (y >= 6^(-1/3)
-    // on the stable branch): no test, which would keep the loop from vectorizing.
-    if (kFull || (pp.rolling && tc.kR > 0)) {
-      const RollResult rr = rolling_moment(old.roll, n, tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt);
-      Ma += rr.moment;
-      springs.roll = rr.angle;
-    }
+    // on the stable branch): kFull tests nothing, which would keep the loop
+    // from vectorizing.
+    tangential_contact_load<kFull>(tc, TangentialSwitches{pp.sliding, pp.twisting, pp.rolling}, n, wt, oma - omb, old,
+                                   dt, Ft, Ma, springs);
   }
   if (lub.normal_in_force) Fn += lub.c * wn;
   // Tangential forces turn both spheres the same way (arm n x F_t on each).

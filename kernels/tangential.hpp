@@ -206,4 +206,51 @@ KOKKOS_INLINE_FUNCTION TangentialCoefficients tangential_coefficients(Real a, Re
   return detail::tangential_coefficients_given_kR(a, Gstar, etaN, Fne, FC, Rstar, mu, theta_crit, kR);
 }
 
+// A contact's springs, in the orientation of its particle i (a pair's
+// canonical orientation: seen from the lower index).
+struct ContactSprings {
+  Vec3 slide;      // sliding spring xi (m)
+  Vec3 roll;       // rolling angle vector theta_R (rad)
+  Real twist = 0;  // twisting angle (rad)
+};
+
+// Which tangential laws a contact takes (particles.sliding, .twisting,
+// .rolling); kFull of tangential_contact_load takes all three whatever
+// these say.
+struct TangentialSwitches {
+  bool sliding, twisting, rolling;
+};
+
+// What the tangential laws add to a contact: the sliding force on i (Ft),
+// the pure moments on i (M: twisting and rolling; -M on j) and the updated
+// springs, from the coefficients, the unit normal n, the tangential slip w_t
+// of the contact point, the relative spin dOm = W_i - W_j (a wall's spin is
+// zero) and the old springs. A pair contact and a wall contact take the same
+// function. kFull: all three laws, no run-time switch (GCC 12 vectorizes no
+// select on a loop-invariant condition: the vector batches pass true, and
+// only when every switch is on). A law switched off leaves its spring as it
+// was; rolling also needs a rolling spring (kR > 0: no rolling resistance
+// without adhesion), which a JKR contact always has.
+template <bool kFull>
+KOKKOS_FORCEINLINE_FUNCTION void tangential_contact_load(const TangentialCoefficients& tc, TangentialSwitches on,
+                                                         const Vec3& n, const Vec3& w_t, const Vec3& dOm,
+                                                         const ContactSprings& old, Real dt, Vec3& Ft, Vec3& M,
+                                                         ContactSprings& springs) {
+  if (kFull || on.sliding) {
+    const SlidingResult sr = sliding_force(old.slide, n, w_t, tc.kT, tc.etaT, tc.Fcrit, dt);
+    Ft += sr.force;
+    springs.slide = sr.spring;
+  }
+  if (kFull || on.twisting) {
+    const TwistResult tr = twisting_moment(old.twist, dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt);
+    M += tr.moment * n;
+    springs.twist = tr.angle;
+  }
+  if (kFull || (on.rolling && tc.kR > 0)) {
+    const RollResult rr = rolling_moment(old.roll, n, tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt);
+    M += rr.moment;
+    springs.roll = rr.angle;
+  }
+}
+
 }  // namespace coagflow::law

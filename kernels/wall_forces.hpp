@@ -167,22 +167,14 @@ struct WallEvaluator {
           Fn += etaN * wn;
           const law::TangentialCoefficients tc = law::tangential_coefficients(
               ac, js.a0, wp.Gstar, etaN, Fne, js.FC, Ri, pp.friction, pp.rolling_angle, jkr ? ec.root : Real(-1));
-          if (pp.sliding) {
-            const law::SlidingResult sr = law::sliding_force(load3(cs.wall_slide, i), n, wt, tc.kT, tc.etaT, tc.Fcrit, dt_history);
-            Ft += sr.force;
-            store3(cs.wall_slide, i, sr.spring);
-          }
-          if (pp.twisting) {
-            const law::TwistResult tr = law::twisting_moment(cs.wall_twist(i), dot(wi, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt_history);
-            M += tr.moment * n;
-            cs.wall_twist(i) = tr.angle;
-          }
-          if (pp.rolling && tc.kR > 0) {
-            const law::RollResult rr = law::rolling_moment(load3(cs.wall_roll, i), n, law::tangential_part(wi, n), tc.kR,
-                                                           tc.etaR, tc.Mroll_cap, dt_history);
-            M += rr.moment;
-            store3(cs.wall_roll, i, rr.angle);
-          }
+          // The wall does not turn: the relative spin is the particle's.
+          const law::ContactSprings old{load3(cs.wall_slide, i), load3(cs.wall_roll, i), cs.wall_twist(i)};
+          law::ContactSprings springs = old;
+          law::tangential_contact_load<false>(tc, law::TangentialSwitches{pp.sliding, pp.twisting, pp.rolling}, n, wt,
+                                              wi, old, dt_history, Ft, M, springs);
+          store3(cs.wall_slide, i, springs.slide);
+          store3(cs.wall_roll, i, springs.roll);
+          cs.wall_twist(i) = springs.twist;
         } else if (H < wp.dlvo_cutoff_gap && wp.hamaker > 0) {
           Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
         }
