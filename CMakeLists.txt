@@ -38,7 +38,6 @@ list(APPEND CMAKE_PREFIX_PATH "${COAGFLOW_CACHE_DIR}/kokkos-openmp")
 find_package(Kokkos 3.4 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_path(TOMLPLUSPLUS_INCLUDE toml++/toml.h REQUIRED)
 find_path(CLI11_INCLUDE CLI/CLI.hpp REQUIRED)
@@ -67,57 +66,70 @@ if(NOT COAGFLOW_GIT_REV)
   set(COAGFLOW_GIT_REV "unknown")
 endif()
 
-# Header-mostly library: the physics (kernels/), state (core/), fluid (fluid/).
-file(GLOB COAGFLOW_LIB_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/core/*.cpp ${CMAKE_SOURCE_DIR}/kernels/*.cpp
-     ${CMAKE_SOURCE_DIR}/fluid/*.cpp ${CMAKE_SOURCE_DIR}/drivers/*.cpp)
-list(FILTER COAGFLOW_LIB_SOURCES EXCLUDE REGEX ".*/drivers/main\\.cpp$")
+# One static library per layer, linked the way the layers depend on each
+# other (README, "Layout"): core <- kernels <- drivers, core <- fluid <- drivers.
+# A lower layer that called into a higher one would not link.
+function(coagflow_layer target)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${ARGN})
+  list(FILTER sources EXCLUDE REGEX ".*/drivers/main\\.cpp$")
+  add_library(${target} STATIC ${sources})
+  target_compile_options(${target} PRIVATE ${COAGFLOW_WARNING_FLAGS})
+endfunction()
+coagflow_layer(coagflow_core ${CMAKE_SOURCE_DIR}/core/*.cpp)
+coagflow_layer(coagflow_kernels ${CMAKE_SOURCE_DIR}/kernels/*.cpp)
+coagflow_layer(coagflow_fluid ${CMAKE_SOURCE_DIR}/fluid/*.cpp)
+coagflow_layer(coagflow_lib ${CMAKE_SOURCE_DIR}/drivers/*.cpp)
 # Version and git revision in one generated file (rewritten only when they
 # change), not in a definition that recompiles the whole library each commit.
 configure_file(${CMAKE_SOURCE_DIR}/drivers/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
-list(APPEND COAGFLOW_LIB_SOURCES ${CMAKE_BINARY_DIR}/generated/version.cpp)
-add_library(coagflow_lib STATIC ${COAGFLOW_LIB_SOURCES})
-target_compile_options(coagflow_lib PRIVATE ${COAGFLOW_WARNING_FLAGS})
+target_sources(coagflow_lib PRIVATE ${CMAKE_BINARY_DIR}/generated/version.cpp)
 # toml++ clashes with CUDA's __noinline__ macro: its users hold no kernels,
 # so nvcc_wrapper compiles them as plain host code.
 if("CUDA" IN_LIST Kokkos_DEVICES)
-  set_source_files_properties(core/scene_io.cpp drivers/scene_json.cpp drivers/sweep_file.cpp
+  set_source_files_properties(core/scene/scene_io.cpp drivers/scene_json.cpp drivers/sweep_file.cpp
                               PROPERTIES COMPILE_OPTIONS "--host-only")
 endif()
-target_include_directories(coagflow_lib PUBLIC ${CMAKE_SOURCE_DIR} ${TOMLPLUSPLUS_INCLUDE} ${CLI11_INCLUDE}
-                                               ${HDF5_INCLUDE_DIRS})
-target_link_libraries(coagflow_lib PUBLIC Kokkos::kokkos Eigen3::Eigen ${HDF5_C_LIBRARIES} fmt::fmt
+# What every layer shares (the settings below reach all of them through core).
+target_include_directories(coagflow_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(coagflow_core PRIVATE ${TOMLPLUSPLUS_INCLUDE})
+target_link_libraries(coagflow_core PUBLIC Kokkos::kokkos)
+target_link_libraries(coagflow_kernels PUBLIC coagflow_core)
+target_link_libraries(coagflow_fluid PUBLIC coagflow_core)
+# The driver layer (the run, its outputs, the command line); tests and
+# benchmarks link it and so get every layer.
+target_include_directories(coagflow_lib PUBLIC ${TOMLPLUSPLUS_INCLUDE} ${CLI11_INCLUDE} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(coagflow_lib PUBLIC coagflow_kernels coagflow_fluid Eigen3::Eigen ${HDF5_C_LIBRARIES}
                                           nlohmann_json::nlohmann_json)
 if(COAGFLOW_SINGLE_PRECISION)
-  target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_SINGLE_PRECISION)
+  target_compile_definitions(coagflow_core PUBLIC COAGFLOW_SINGLE_PRECISION)
 endif()
 if(COAGFLOW_MIXED_PRECISION)
-  target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_MIXED_PRECISION)
+  target_compile_definitions(coagflow_core PUBLIC COAGFLOW_MIXED_PRECISION)
 endif()
 if(COAGFLOW_FORCE_SERIAL)
-  target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_FORCE_SERIAL)
+  target_compile_definitions(coagflow_core PUBLIC COAGFLOW_FORCE_SERIAL)
 endif()
 if(COAGFLOW_DEVICE_LAYOUT)
-  target_compile_definitions(coagflow_lib PUBLIC COAGFLOW_DEVICE_LAYOUT)
+  target_compile_definitions(coagflow_core PUBLIC COAGFLOW_DEVICE_LAYOUT)
 endif()
 # No errno from the maths library (coagflow never reads it): sqrt is then
 # one instruction instead of a test and a possible call, and loops of roots
 # vectorize (PairEvaluator's JKR roots). Results are the same to the bit.
 if(NOT "CUDA" IN_LIST Kokkos_DEVICES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(coagflow_lib PUBLIC -fno-math-errno)
+  target_compile_options(coagflow_core PUBLIC -fno-math-errno)
 endif()
 # No contraction of a*b+c into FMA on the host, whatever the target
 # processor: results stay the same to the bit across code paths (vector
 # lanes, batches, one row order) and exact cancellations (Newton's third law,
 # torque balance) stay exact (docs/determinism.md).
 if(NOT "CUDA" IN_LIST Kokkos_DEVICES AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(coagflow_lib PUBLIC -ffp-contract=off)
+  target_compile_options(coagflow_core PUBLIC -ffp-contract=off)
 endif()
 if(COAGFLOW_NATIVE AND NOT "CUDA" IN_LIST Kokkos_DEVICES)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native COAGFLOW_HAS_MARCH_NATIVE)
   if(COAGFLOW_HAS_MARCH_NATIVE)
-    target_compile_options(coagflow_lib PUBLIC -march=native)
+    target_compile_options(coagflow_core PUBLIC -march=native)
     # GCC: indexed loads in vector loops (the record batches' gathers) as
     # scalar loads put together, not gather instructions: a cubic-block step
     # took 5 % less CPU time on the AMD EPYC of perf/RESULTS.md (§8, no
@@ -125,7 +137,7 @@ if(COAGFLOW_NATIVE AND NOT "CUDA" IN_LIST Kokkos_DEVICES)
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       check_cxx_compiler_flag(-mtune-ctrl=^use_gather COAGFLOW_HAS_TUNE_CTRL_GATHER)
       if(COAGFLOW_HAS_TUNE_CTRL_GATHER)
-        target_compile_options(coagflow_lib PUBLIC -mtune-ctrl=^use_gather,^use_gather_2parts,^use_gather_4parts)
+        target_compile_options(coagflow_core PUBLIC -mtune-ctrl=^use_gather,^use_gather_2parts,^use_gather_4parts)
       endif()
     endif()
   endif()

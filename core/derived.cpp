@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <utility>
 
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
 #include "core/types.hpp"
 
 namespace coagflow {

@@ -2,10 +2,10 @@
 // How the kernels lay their work over threads: one choice, made here, for
 // every kernel.
 //  - The host layout (a CPU): a thread of the pair pass takes 16 rows a call
-//    and runs their contact laws in vector batches (kernels/contact_batch.hpp,
-//    kernels/record_batch.hpp); the per-particle kernels take blocks of
+//    and runs their contact laws in vector batches (kernels/host/contact_batch.hpp,
+//    kernels/host/record_batch.hpp); the per-particle kernels take blocks of
 //    kParticleBlock = 8 particles, quiet blocks in vector lanes; the two big
-//    kernels keep each thread on its home share (core/home_shares.hpp); a
+//    kernels keep each thread on its home share (kernels/host/home_shares.hpp); a
 //    contact table row is scanned with SSE2.
 //  - The device layout (a GPU): one row, one particle a thread, plain range
 //    policies, scalar scans.

@@ -175,20 +175,4 @@ void NeighborList::build(const Particles& P) {
   ++builds;
 }
 
-bool NeighborList::needs_rebuild(const Particles& P) const {
-  // The stepper's test without shear (G = 0): rebuild once some particle has
-  // moved more than skin/2.
-  const DisplacementCheck check = displacement_check(0, 0);
-  auto x = P.x;
-  Real d2 = 0;
-  Kokkos::parallel_reduce(
-      "coagflow::nl_check", Kokkos::RangePolicy<ExecSpace>(0, n),
-      KOKKOS_LAMBDA(int i, Real& m) {
-        const Real di = check.nonaffine2(i, x(i, 0), x(i, 1), x(i, 2));
-        if (di > m) m = di;
-      },
-      Kokkos::Max<Real>(d2));
-  return !list_valid(math::sqrt(math::max(d2, Real(0))), 0, 0);
-}
-
 }  // namespace coagflow

@@ -22,13 +22,10 @@ class NeighborList {
   NeighborList(int n, Real cutoff, Real skin, Box box);
 
   void build(const Particles& P);
-  // True when some particle has moved more than skin/2 since the last build
-  // (list_valid below without shear).
-  bool needs_rebuild(const Particles& P) const;
 
   // The rebuild test of the stepper, which knows the imposed shear: in
   // simple shear u = G y x every particle drifts by G y t along x, so the
-  // plain test above fires after skin / (2 G L) (every step or two at
+  // plain test (some particle moved more than skin/2) fires after skin / (2 G L) (every step or two at
   // N ~ 1e6, where G L is tens of m/s), although neighbours move together.
   // Split each displacement since the build into the affine part G y0 t x
   // (y0: height at the build) and the rest d_i. A pair that was not listed

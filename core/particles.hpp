@@ -56,7 +56,7 @@ struct Box {
   // Minimum-image difference along a periodic axis, in the type it is given.
   // Call it on the difference of two positions (PosReal) and round after.
   // Selects, not branches: the record batches' vector lanes take it too
-  // (kernels/record_batch.hpp).
+  // (kernels/host/record_batch.hpp).
   template <class T>
   KOKKOS_FORCEINLINE_FUNCTION T wrap_delta(T d) const {
     const T half = T(0.5) * T(L);

@@ -26,11 +26,7 @@ struct PlacementRequest {
 // hash). Throws std::runtime_error if the particles do not fit.
 HostConfiguration random_placement(const PlacementRequest& req);
 
-// CSV with columns x,y,z[,vx,vy,vz] in SI, one particle a line, an optional
-// header line. Radii are set to `radius`. Throws std::runtime_error with the
-// line number on malformed input (std::invalid_argument, as for a failed
-// random placement); `validate_configuration` checks the box.
-HostConfiguration read_positions_csv(const std::string& path, double radius);
+// (drivers/positions_file.hpp reads a configuration from a CSV file.)
 
 // Every particle inside the box (x, z in [0, L), R <= y <= L - R up to
 // max_overlap*R) and no pair overlapping by more than max_overlap*R.

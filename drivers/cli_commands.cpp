@@ -7,9 +7,10 @@
 
 #include "core/derived.hpp"
 #include "core/layout.hpp"
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
+#include "drivers/scene_file.hpp"
 #include "core/subnormals.hpp"
-#include "core/time_stepper.hpp"
+#include "drivers/time_stepper.hpp"
 #include "core/types.hpp"
 #include "drivers/simulation.hpp"
 #include "drivers/sweep.hpp"

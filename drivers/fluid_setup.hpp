@@ -1,7 +1,7 @@
 #pragma once
 // The fluid solver's parameters for a scene: one place for the mapping of
 // the [flow] keys, used by the driver and the benchmarks.
-#include "core/scene.hpp"
+#include "core/scene/scene.hpp"
 #include "fluid/grid.hpp"
 #include "fluid/navier_stokes.hpp"
 

@@ -13,7 +13,7 @@
 #include <iostream>
 
 #include "core/derived.hpp"
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
 #include "core/subnormals.hpp"
 #include "core/types.hpp"
 #include "drivers/cli_commands.hpp"

@@ -3,7 +3,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
 
 namespace coagflow {
 

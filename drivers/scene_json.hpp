@@ -3,7 +3,7 @@
 // TOML text that is written to the run folder, so the two always agree.
 #include <string>
 
-#include "core/scene.hpp"
+#include "core/scene/scene.hpp"
 
 namespace coagflow {
 std::string scene_to_json(const Scene& s);

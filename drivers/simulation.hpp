@@ -2,6 +2,10 @@
 // The `coagflow run` job: builds the particles, walls and (two-way) fluid
 // from a scene, runs the time loop (particle sub-steps inside fluid steps),
 // computes the diagnostics at their cadence and writes the run folder.
+// The loop is here (simulation.cpp), what it writes in
+// simulation_outputs.cpp, the checkpoint in simulation_checkpoint.cpp, the
+// schedule it follows in run_schedule.hpp and the fluid in
+// two_way_coupling.hpp.
 #include <memory>
 #include <optional>
 #include <string>
@@ -9,13 +13,17 @@
 
 #include "core/contacts.hpp"
 #include "core/particles.hpp"
-#include "core/scene.hpp"
-#include "core/time_stepper.hpp"
-#include "kernels/interaction_params.hpp"
+#include "core/scene/scene.hpp"
+#include "drivers/run_schedule.hpp"
+#include "drivers/time_stepper.hpp"
+#include "drivers/two_way_coupling.hpp"
+#include "kernels/laws/interaction_params.hpp"
 
 namespace coagflow {
-namespace fluid { class FluidSolver; }
 namespace io { class SnapshotWriter; class TimeseriesWriter; struct CheckpointData; }
+
+// The time series' columns, in file order (docs/outputs.md).
+const std::vector<std::string>& timeseries_columns();
 
 struct RunOptions {
   std::string run_dir;
@@ -48,15 +56,7 @@ class Simulation {
 
   // Public only because CUDA extended lambdas (KOKKOS_LAMBDA) may not live
   // in private or protected member functions; not an API.
-  void setup_particles();
-  void setup_fluid();
-  void restore_checkpoint();
-  void write_checkpoint();
   void output_row(double steps_per_s);
-  void write_snapshot();
-  void write_summary(double wall_time_s, const std::string& status);
-  void log(const std::string& line);
-  void update_flow_at_particles();
   // Reorders every per-particle array into spatial (cell) order and rebuilds
   // the neighbour list; run at the start of every step whose absolute index
   // is a multiple of time.sort_every, so a resumed run sorts where the
@@ -67,6 +67,26 @@ class Simulation {
   double tGphi() const { return time() * scene_.flow.shear_rate * scene_.scene.volume_fraction; }
 
  private:
+  void setup_particles();
+  // The run folder: cleared for a new run, scene.toml written, the writers
+  // opened, the log started.
+  void open_run_folder(const RunSchedule& schedule);
+  // Advances to the loop's next event without a fluid: one batch of steps
+  // the explicit integrator fuses (TimeStepper::advance).
+  void advance_batch(const RunSchedule& schedule);
+  // Advances one fluid step: its particle steps with the fluid frozen, then
+  // the fluid with their averaged drag.
+  void advance_fluid_step(const RunSchedule& schedule);
+  // The progress line on a terminal.
+  void print_progress(const RunSchedule& schedule, double elapsed_s) const;
+  // One sample of the upper wall's x-force (particles and fluid), for eta_r_window.
+  void sample_wall_force(double force_x);
+  void write_snapshot();
+  void write_checkpoint();
+  void restore_checkpoint();
+  void write_summary(double wall_time_s, const std::string& status);
+  void log(const std::string& line);
+  void kill_if_asked() const;
 
   Scene scene_;
   RunOptions opt_;
@@ -75,24 +95,20 @@ class Simulation {
   ContactStore C_;
   InteractionParams ip_;
   std::unique_ptr<TimeStepper> stepper_;
-  std::unique_ptr<fluid::FluidSolver> fluid_;
+  std::unique_ptr<TwoWayCoupling> fluid_;  // two-way only
   FlowAtParticles flow_;
-  VecView drag_sum_;  // drag summed over the sub-steps of a fluid step (two-way)
-  VecView drag_now_;  // drag of the current sub-step
   IntView labels_, wall_attached_;
   std::unique_ptr<io::SnapshotWriter> snapshots_;
   std::unique_ptr<io::TimeseriesWriter> series_;
   RunStatistics stats_;
   std::vector<std::vector<double>> rows_;  // time series kept for the summary
   StepStats last_;
-  double last_eta_r_ = 0;
   std::string log_text_;
   long long sorts_ = 0;  // spatial sorts done by this process
   // Fault injection for the restart tests: the process kills itself with
   // SIGKILL once a step at or past this one is done (environment variable
   // COAGFLOW_TEST_KILL_AT_STEP; -1: never).
   long long kill_at_step_ = -1;
-  void kill_if_asked() const;
 };
 
 }  // namespace coagflow

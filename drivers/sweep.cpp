@@ -6,7 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
+#include "drivers/scene_file.hpp"
 #include "drivers/atomic_file.hpp"
 #include "drivers/simulation.hpp"
 

@@ -7,8 +7,9 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "core/scene_io.hpp"
-#include "core/toml_guard.hpp"
+#include "core/scene/scene_io.hpp"
+#include "drivers/scene_file.hpp"
+#include "core/scene/toml_guard.hpp"
 #include "drivers/sweep.hpp"
 
 namespace fs = std::filesystem;
@@ -42,7 +43,7 @@ std::string folder_name(const std::vector<std::pair<std::string, std::string>>& 
   return name.empty() ? "base" : name;
 }
 
-// The file's TOML, read only when toml++ may read it (core/toml_guard.hpp).
+// The file's TOML, read only when toml++ may read it (core/scene/toml_guard.hpp).
 toml::table parse_sweep_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument(path + ": cannot open the sweep file");

@@ -1,6 +1,6 @@
 #pragma once
-// Preconditioned conjugate gradients, written once for every SPD
-// system of the fluid (the three viscous Helmholtz systems and the pressure
+// Preconditioned conjugate gradients (the recurrence of
+// core/conjugate_gradients.hpp) for every SPD system of the fluid (the three viscous Helmholtz systems and the pressure
 // Poisson equation). Matrix-free: an Operator supplies
 //   void apply(const RealView& in, const RealView& out) const;   // out = A in
 //   KOKKOS_INLINE_FUNCTION Real row(int i, const RealView& in) const;  // (A in)(i)
@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/conjugate_gradients.hpp"
 #include "core/types.hpp"
 
 namespace coagflow::fluid {
@@ -108,6 +109,41 @@ inline void update_and_precondition(const JacobiPreconditioner& M, const RealVie
       Kokkos::Sum<double>(rr), Kokkos::Sum<double>(rz));
 }
 
+// The fluid's kernels for the recurrence (core/conjugate_gradients.hpp):
+// A p fused with p.Ap (after the new direction), and the update fused with
+// the preconditioner and both dot products.
+template <class Operator, class Preconditioner>
+struct FluidCgKernels {
+  const Operator& A;
+  const Preconditioner& M;
+  RealView x, r, z, p, Ap;
+  Kokkos::RangePolicy<ExecSpace> policy;
+  double target2;  // |r|^2 that ends the solve (a multigrid update stops early at it)
+
+  double direction_apply_dot(double beta, bool first) const {
+    auto pp = p, zz = z, q = Ap;
+    const Operator op = A;
+    if (!first) {
+      const Real b = Real(beta);
+      Kokkos::parallel_for(
+          "coagflow::fluid_cg_direction", policy, KOKKOS_LAMBDA(int i) { pp(i) = zz(i) + b * pp(i); });
+    }
+    double pAp = 0;
+    Kokkos::parallel_reduce(
+        "coagflow::fluid_cg_apply_dot", policy,
+        KOKKOS_LAMBDA(int i, double& acc) {
+          const Real qi = op.row(i, pp);
+          q(i) = qi;
+          acc += double(pp(i)) * double(qi);
+        },
+        pAp);
+    return pAp;
+  }
+  void update(double alpha, double& rr, double& rz) const {
+    update_and_precondition(M, x, r, z, p, Ap, Real(alpha), target2, rr, rz);
+  }
+};
+
 // Solves A x = b from the initial guess in x, preconditioned by M. With
 // constant_null_space (the periodic/Neumann pressure) b is first made
 // mean-free (compatible) and the returned x has zero mean.
@@ -136,34 +172,14 @@ SolveStats solve_pcg(const Operator& A, const Preconditioner& M, const RealView&
     if (constant_null_space) subtract_constant(x, mean(x));
     return stats;
   }
-  double rz = precondition_first(M, r, z, p);
-
-  stats.converged = false;
-  for (int it = 1; it <= settings.max_iterations; ++it) {
-    double pAp = 0;
-    Kokkos::parallel_reduce(
-        "coagflow::fluid_cg_apply_dot", policy,
-        KOKKOS_LAMBDA(int i, double& acc) {
-          const Real q = A.row(i, p);
-          Ap(i) = q;
-          acc += double(p(i)) * double(q);
-        },
-        pAp);
-    if (!(pAp > 0)) break;  // exact solution reached (or lost definiteness)
-    const Real alpha = Real(rz / pAp);
-    double rz_new = 0;
-    update_and_precondition(M, x, r, z, p, Ap, alpha, target * target, rr, rz_new);
-    stats.iterations = it;
-    stats.residual_norm = std::sqrt(rr);
-    if (stats.residual_norm <= target) {
-      stats.converged = true;
-      break;
-    }
-    const Real beta = Real(rz_new / rz);
-    rz = rz_new;
-    Kokkos::parallel_for(
-        "coagflow::fluid_cg_direction", policy, KOKKOS_LAMBDA(int i) { p(i) = z(i) + beta * p(i); });
-  }
+  // The recurrence of core/conjugate_gradients.hpp over the fluid's kernels.
+  const double rz = precondition_first(M, r, z, p);
+  FluidCgKernels<Operator, Preconditioner> kernels{A, M, x, r, z, p, Ap, policy, target * target};
+  const ConjugateGradientOutcome cg = conjugate_gradients(
+      kernels, rr, rz, [&](double rr_now) { return std::sqrt(rr_now) <= target; }, settings.max_iterations);
+  stats.iterations = cg.iterations;
+  stats.residual_norm = std::sqrt(cg.rr);
+  stats.converged = cg.converged;
   if (constant_null_space) subtract_constant(x, mean(x));
   return stats;
 }

@@ -90,7 +90,6 @@ class FluidSolver {
   int cells() const { return grid_.n; }
   double dx() const { return grid_.dx; }
   const Grid& grid() const { return grid_; }
-  const FluidParams& params() const { return params_; }
   const MacFields& fields() const { return f_; }
 
   FluidState state() const;

@@ -59,9 +59,6 @@ struct ClusterTable {
   SymTensorView gyration; // per cluster: S as defined above (trace = R_g^2), m^2
 };
 
-// R_g^2 of a cluster from its gyration tensor.
-KOKKOS_INLINE_FUNCTION double gyration_trace(const SymTensorView& S, int c) { return S(c, 0) + S(c, 1) + S(c, 2); }
-
 // Unwrapped positions: x + L * image in x and z (y has walls, never wraps).
 inline void unwrap_positions(PosView x, ImageView images, Box box, int n, PosView unwrapped) {
   const PosReal L = box.L;

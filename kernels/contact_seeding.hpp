@@ -7,8 +7,8 @@
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
-#include "kernels/interaction_params.hpp"
-#include "kernels/jkr.hpp"
+#include "kernels/laws/interaction_params.hpp"
+#include "kernels/laws/jkr.hpp"
 
 namespace coagflow {
 

@@ -3,7 +3,7 @@
 // for the prescribed shear flow (one-way) or the interpolated fluid (two-way).
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
-#include "kernels/drag.hpp"
+#include "kernels/laws/drag.hpp"
 
 namespace coagflow {
 

@@ -1,5 +1,7 @@
 #include "kernels/implicit_hydrodynamics.hpp"
 
+#include "core/conjugate_gradients.hpp"
+
 #include <limits>
 #include <utility>
 
@@ -71,7 +73,7 @@ KOKKOS_FORCEINLINE_FUNCTION Vec3 rotation_update(Real I_dt, Real cr, const Vec3&
 
 // setup's lanes: a block of particles without pair links under the prescribed
 // shear, in one vector loop (restrict parameters from the block's first
-// particle; see quiet_lanes in core/step_kernels.hpp). bb: each lane's b.b.
+// particle; see quiet_lanes in kernels/step_kernels.hpp). bb: each lane's b.b.
 template <int Lanes>
 KOKKOS_INLINE_FUNCTION void setup_lanes(const Real* __restrict__ mass, const Real* __restrict__ radius,
                                         const Real* __restrict__ inertia, const PosReal* __restrict__ x,
@@ -286,26 +288,26 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
     return res;
   }
 
-  // Preconditioned conjugate gradients, warm-started from the old velocity
-  // (which the system moves only a little per step). Two kernels per
-  // iteration, each fused with its reductions: (p = z + beta p, A p, p.Ap),
-  // then (v, r, z = D r, r.r, r.z).
+  // Preconditioned conjugate gradients (core/conjugate_gradients.hpp),
+  // warm-started from the old velocity (which the system moves only a little
+  // per step). Two kernels per iteration, each fused with its reductions:
+  // (p = z + beta p, A p, p.Ap), then (v, r, z = D r, r.r, r.z).
   const Real tol = math::max(tolerance, Real(16) * std::numeric_limits<Real>::epsilon());
   const double tol2 = double(tol) * double(tol) * bnorm2;
   auto v = P.v;
   double rr = 0, rz = 0;
   initial_residual(A, v, rr, rz);
-  int it = 0;
-  double rz_old = 0;
-  while (rr > tol2 && it < max_iterations) {
-    const double pAp = new_direction_apply_and_dot(A, it == 0 ? Real(0) : Real(rz / rz_old));
-    if (!(pAp > 0.0)) break;  // only at round-off level: A is SPD
-    const double alpha = rz / pAp;
-    rz_old = rz;
-    update(v, Real(alpha), rr, rz);
-    ++it;
-  }
-  res.iterations = it;
+  struct Kernels {  // the recurrence's two kernels (core/conjugate_gradients.hpp)
+    ImplicitHydrodynamics& solver;
+    const ResistanceOperator& A;
+    const VecView& v;
+    double direction_apply_dot(double beta, bool) { return solver.new_direction_apply_and_dot(A, Real(beta)); }
+    void update(double alpha, double& rr_new, double& rz_new) { solver.update(v, Real(alpha), rr_new, rz_new); }
+  } kernels{*this, A, v};
+  const ConjugateGradientOutcome cg =
+      conjugate_gradients(kernels, rr, rz, [&](double rr_now) { return rr_now <= tol2; }, max_iterations);
+  rr = cg.rr;
+  res.iterations = cg.iterations;
   res.relative_residual = Real(std::sqrt(rr / bnorm2));
   res.converged = rr <= tol2;
   return res;

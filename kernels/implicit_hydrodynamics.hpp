@@ -17,7 +17,7 @@
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
-#include "kernels/drag.hpp"
+#include "kernels/laws/drag.hpp"
 #include "kernels/drag_forces.hpp"
 #include "kernels/pair_forces.hpp"
 #include "kernels/wall_forces.hpp"
@@ -95,7 +95,7 @@ class ImplicitHydrodynamics {
                             Real tolerance, int max_iterations);
 
   // Host: blocks of particles without pair links set up in vector lanes,
-  // with the same bits as one at a time (StepperOptions::vector_lanes).
+  // with the same bits as one at a time (StepperSeams::vector_lanes, drivers/time_stepper.hpp).
   bool vector_lanes = true;
 
   // out = A in (for tests: the operator must be symmetric positive definite).

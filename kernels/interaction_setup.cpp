@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "kernels/dlvo_join.hpp"
-#include "kernels/jkr.hpp"
+#include "kernels/laws/dlvo_join.hpp"
+#include "kernels/laws/jkr.hpp"
 
 namespace coagflow {
 

@@ -1,8 +1,8 @@
 #pragma once
 // Turns a scene into the scalar parameters the force kernels take: moduli,
 // the DLVO-to-JKR join gap h0, cut-offs, and the reach of all pair laws.
-#include "core/scene.hpp"
-#include "kernels/interaction_params.hpp"
+#include "core/scene/scene.hpp"
+#include "kernels/laws/interaction_params.hpp"
 
 namespace coagflow {
 

@@ -10,8 +10,8 @@
 //     and torque on a into PairResults at a's entry, and those on b at b's
 //     entry for a (NeighborList::mirror), which no other pair writes. On a CPU
 //     a thread takes 16 rows a call and runs the laws of their contacts in
-//     vector batches (kernels/contact_batch.hpp; those with records,
-//     kernels/record_batch.hpp), the same law (kernels/pair_contact_law.hpp)
+//     vector batches (kernels/host/contact_batch.hpp; those with records,
+//     kernels/host/record_batch.hpp), the same law (kernels/laws/pair_contact_law.hpp)
 //     a GPU thread runs one contact at a time.
 //  2. PairGather (called per particle, e.g. from the stepper's fused force
 //     kernel): thread i sums its own row's entries in row order, one stream
@@ -26,19 +26,19 @@
 // writes only its own particle's slots. Evaluating each pair once halves the
 // contact-law work against evaluating it from both sides (perf/RESULTS.md §8).
 #include "core/contacts.hpp"
-#include "core/home_shares.hpp"
+#include "kernels/host/home_shares.hpp"
 #include "core/layout.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
-#include "kernels/contact_batch.hpp"
-#include "kernels/interaction_params.hpp"
-#include "kernels/jkr.hpp"
-#include "kernels/lubrication.hpp"
-#include "kernels/pair_contact_law.hpp"
-#include "kernels/record_batch.hpp"
-#include "kernels/tangential.hpp"
-#include "kernels/vdw.hpp"
+#include "kernels/host/contact_batch.hpp"
+#include "kernels/laws/interaction_params.hpp"
+#include "kernels/laws/jkr.hpp"
+#include "kernels/laws/lubrication.hpp"
+#include "kernels/laws/pair_contact_law.hpp"
+#include "kernels/host/record_batch.hpp"
+#include "kernels/laws/tangential.hpp"
+#include "kernels/laws/vdw.hpp"
 
 namespace coagflow {
 
@@ -149,7 +149,7 @@ struct PairEvaluator {
       // float builds run it one contact at a time, which is then faster).
       ContactBatch* const to_batch = batch_contacts && full_model() && sizeof(Real) == 8 ? &batch : nullptr;
       // Without tangential lubrication the contacts with records go to a
-      // RecordBatch (kernels/record_batch.hpp).
+      // RecordBatch (kernels/host/record_batch.hpp).
       RecordBatch records;
       RecordBatch* const to_records = to_batch && use_records && !lub_t ? &records : nullptr;
       for (int e = e0; e < e1; ++e) evaluate_row(evaluators(e), to_batch, ov_max, ovf, to_records);
@@ -565,7 +565,7 @@ inline PairGather make_pair_gather(const NeighborList& nl, const ContactStore& C
 
 // Pass 1 over the particles with a partner above them. Rows differ in work
 // (contacts cost several times a pair out of reach), so threads take chunks
-// of 8 calls (128 rows), from their home shares first (core/home_shares.hpp). The
+// of 8 calls (128 rows), from their home shares first (kernels/host/home_shares.hpp). The
 // reductions are maxima, the same in any order, and each call writes only
 // its own pairs' entries.
 inline PairForceStats evaluate_pairs(const PairEvaluator& e) {

@@ -6,12 +6,12 @@
 #include "core/contacts.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
-#include "kernels/hydration.hpp"
-#include "kernels/interaction_params.hpp"
-#include "kernels/jkr.hpp"
-#include "kernels/lubrication.hpp"
-#include "kernels/tangential.hpp"
-#include "kernels/vdw.hpp"
+#include "kernels/laws/hydration.hpp"
+#include "kernels/laws/interaction_params.hpp"
+#include "kernels/laws/jkr.hpp"
+#include "kernels/laws/lubrication.hpp"
+#include "kernels/laws/tangential.hpp"
+#include "kernels/laws/vdw.hpp"
 
 namespace coagflow {
 

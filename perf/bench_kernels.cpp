@@ -3,7 +3,7 @@
 //   coagflow_bench --benchmark_filter=PairForces
 #include <Kokkos_Core.hpp>
 
-#include "core/cluster_stats.hpp"
+#include "drivers/cluster_stats.hpp"
 #include "kernels/cluster_labels.hpp"
 #include "kernels/pair_forces.hpp"
 #include "kernels/wall_forces.hpp"

@@ -7,7 +7,7 @@
 #include <Kokkos_Core.hpp>
 
 #include "core/vec3.hpp"
-#include "kernels/dlvo_join.hpp"
+#include "kernels/laws/dlvo_join.hpp"
 #include "perf/bench_support.hpp"
 
 namespace coagflow::bench {

@@ -12,8 +12,8 @@
 #include <utility>
 
 #include "core/placement.hpp"
-#include "core/scene.hpp"
-#include "core/scene_io.hpp"
+#include "core/scene/scene.hpp"
+#include "core/scene/scene_io.hpp"
 #include "tests/test_support.hpp"
 
 namespace coagflow::bench {

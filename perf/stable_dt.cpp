@@ -34,7 +34,7 @@
 #include "core/placement.hpp"
 #include "core/subnormals.hpp"
 #include "kernels/contact_seeding.hpp"
-#include "kernels/jkr.hpp"
+#include "kernels/laws/jkr.hpp"
 #include "tests/test_support.hpp"  // make_system: small systems from host arrays
 
 using namespace coagflow;
@@ -89,8 +89,9 @@ std::unique_ptr<TestSystem> build_stress(const Scene& s, Integrator integ, doubl
   StepperOptions o;
   o.integrator = integ;
   o.dt = dt;
-  o.explicit_rate_guard = rate_guard;
-  auto sys = make_system(s, x, with_flow(x, s.flow.shear_rate), {}, {}, L, o);
+  StepperSeams seams;
+  seams.explicit_rate_guard = rate_guard;
+  auto sys = make_system(s, x, with_flow(x, s.flow.shear_rate), {}, {}, L, {o, seams});
   seed_contacts(sys->P, sys->stepper->neighbors(), sys->C, sys->ip);
   const double FC = law::jkr_scales(s.particles.surface_energy, R / 2, sys->ip.pair.Estar).FC;
   VecView f("stable_dt::push", sys->P.n);
@@ -179,9 +180,10 @@ std::unique_ptr<TestSystem> build_bulk(double R, int n, Integrator integ) {
   StepperOptions o;
   o.integrator = integ;
   o.dt = 1e-10;
-  o.explicit_rate_guard = false;  // timing only
   o.speed_limit = 100 * s.flow.shear_rate * L;
-  return make_system(s, c.x, with_flow(c.x, s.flow.shear_rate), {}, {}, L, o);
+  StepperSeams seams;
+  seams.explicit_rate_guard = false;  // timing only
+  return make_system(s, c.x, with_flow(c.x, s.flow.shear_rate), {}, {}, L, {o, seams});
 }
 
 std::vector<double> parse_list(const std::string& s) {

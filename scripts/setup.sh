@@ -19,7 +19,7 @@ apt_wait=(-o DPkg::Lock::Timeout=600)
 
 pkgs=(build-essential cmake git pkg-config libeigen3-dev libhdf5-dev hdf5-tools
       libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev
-      libfmt-dev nlohmann-json3-dev python3 python3-numpy python3-h5py
+      nlohmann-json3-dev python3 python3-numpy python3-h5py
       python3-matplotlib dpkg-dev xz-utils)
 missing=()
 for p in "${pkgs[@]}"; do

@@ -63,6 +63,8 @@ if(TARGET coagflow)
     add_test(NAME ${name} COMMAND ${COAGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} $<TARGET_FILE:coagflow>
                                   ${CMAKE_CURRENT_BINARY_DIR}/script_work/${name})
   endforeach()
+  add_test(NAME Layers.DependenciesRunOneWay
+           COMMAND ${COAGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layers_check.py ${CMAKE_SOURCE_DIR})
   if(COAGFLOW_DEVICE_LAYOUT AND COAGFLOW_REFERENCE_BUILD)
     add_test(NAME Layouts.DeviceLayoutGivesTheHostLayoutsBits
              COMMAND ${COAGFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/layouts_agree.py $<TARGET_FILE:coagflow>

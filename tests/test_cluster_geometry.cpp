@@ -1,5 +1,5 @@
 // Cluster geometry and summary (kernels/cluster_geometry.hpp,
-// core/cluster_stats.hpp): analytic radii of gyration, invariance under
+// drivers/cluster_stats.hpp): analytic radii of gyration, invariance under
 // periodic translation, percolation, wall attachment, the z- and number
 // averages from their definitions, and the fractal dimension of chains and
 // compact blobs.
@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "core/cluster_stats.hpp"
+#include "drivers/cluster_stats.hpp"
 #include "core/contacts.hpp"
 #include "core/particles.hpp"
 

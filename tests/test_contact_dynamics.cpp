@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "kernels/jkr.hpp"
+#include "kernels/laws/jkr.hpp"
 #include "kernels/pair_forces.hpp"
 #include "tests/test_support.hpp"
 
@@ -122,11 +122,12 @@ Collision head_on(bool damping, Integrator integrator, double dt) {
   scene.particles.damping = damping;
   scene.lubrication.enabled = false;
   StepperOptions opt;
-  opt.drag = false;
   opt.integrator = integrator;
   opt.dt = dt;
+  StepperSeams no_drag;
+  no_drag.drag = false;
   const double v0 = 0.1;
-  auto sys = testing::make_system(scene, pair_at_gap(0.05e-9), approaching(v0), {}, {}, kL, opt);
+  auto sys = testing::make_system(scene, pair_at_gap(0.05e-9), approaching(v0), {}, {}, kL, {opt, no_drag});
   const double m = (4.0 / 3.0) * kPi * kR * kR * kR * scene.particles.density;
   auto kinetic = [&](const TestSystem& s) {
     double e = 0;

@@ -90,7 +90,7 @@ TEST(ContactRecords, UnequalSpheresGiveTheSameRunFromRecordsAsFromSlots) {
 // bond's springs load. lubrication_eps_in > 0: with normal lubrication of
 // that inner cut-off.
 std::unique_ptr<TestSystem> bonded_block(double speed = 0.002, double lubrication_eps_in = 0,
-                                         StepperOptions options = StepperOptions{}) {
+                                         testing::StepperSetup options = testing::StepperSetup{}) {
   Scene sc;
   sc.flow.shear_rate = 0;
   sc.lubrication.enabled = lubrication_eps_in > 0;
@@ -133,8 +133,9 @@ TEST(ContactRecords, WithNormalLubricationRecordsGiveTheSameRunAsSlots) {
     o.speed_limit = 100;
     o.implicit_iterations = 500;  // the stiff links of eps_in = 1e-5
     auto with_records = bonded_block(6.0, cs.eps_in, o);
-    o.contact_records = false;
-    auto from_slots = bonded_block(6.0, cs.eps_in, o);
+    StepperSeams slots_only;
+    slots_only.contact_records = false;
+    auto from_slots = bonded_block(6.0, cs.eps_in, {o, slots_only});
     const int bonds = loaded_records(*with_records);
     const int steps = static_cast<int>(std::lround(4e-8 / cs.dt));
     with_records->run(steps);

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "kernels/dlvo_join.hpp"
+#include "kernels/laws/dlvo_join.hpp"
 
 using namespace coagflow;
 using namespace coagflow::law;

@@ -1,10 +1,10 @@
-// Unit tests of Stokes drag and fluid torque (kernels/drag.hpp, docs/physics.md §3)
+// Unit tests of Stokes drag and fluid torque (kernels/laws/drag.hpp, docs/physics.md §3)
 // and the relaxation times quoted in docs/physics.md §8.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "kernels/drag.hpp"
+#include "kernels/laws/drag.hpp"
 
 using namespace coagflow;
 using namespace coagflow::law;

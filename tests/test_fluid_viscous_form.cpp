@@ -13,8 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
 #include "drivers/fluid_setup.hpp"
+#include "drivers/scene_file.hpp"
 #include "tests/test_fluid_helpers.hpp"
 
 using namespace coagflow;

@@ -14,9 +14,9 @@
 #include <cmath>
 #include <vector>
 
-#include "core/scene_io.hpp"
-#include "kernels/dlvo_join.hpp"
-#include "kernels/hydration.hpp"
+#include "core/scene/scene_io.hpp"
+#include "kernels/laws/dlvo_join.hpp"
+#include "kernels/laws/hydration.hpp"
 #include "kernels/interaction_setup.hpp"
 #include "kernels/pair_forces.hpp"
 #include "tests/test_support.hpp"

@@ -99,8 +99,9 @@ std::unique_ptr<TestSystem> dilute_dimers(bool vector_lanes, bool lubrication, I
   o.integrator = integrator;
   o.dt = 1e-11;
   o.speed_limit = 100 * sc.flow.shear_rate * L;
-  o.vector_lanes = vector_lanes;
-  return make_system(sc, x, v, {}, {}, L, o);
+  StepperSeams seams;
+  seams.vector_lanes = vector_lanes;
+  return make_system(sc, x, v, {}, {}, L, {o, seams});
 }
 
 TEST(FusedSteps, VectorLanesMatchOneParticleAtATime) {

@@ -1,4 +1,4 @@
-// parallel_reduce_on_home_shares (core/home_shares.hpp): every call runs
+// parallel_reduce_on_home_shares (kernels/host/home_shares.hpp): every call runs
 // exactly once whatever the count, the chunk and the threads, reductions
 // given as reducers and those the functor defines both come out right, and
 // the owner and a thief claiming one share from its two ends never take the
@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/home_shares.hpp"
+#include "kernels/host/home_shares.hpp"
 #include "core/kokkos_compat.hpp"
 
 using namespace coagflow;

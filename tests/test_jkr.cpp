@@ -8,7 +8,7 @@
 #include <cmath>
 #include <functional>
 
-#include "kernels/jkr.hpp"
+#include "kernels/laws/jkr.hpp"
 
 #include <random>
 

@@ -58,7 +58,7 @@ LD mass_of(LD R) { return LD(4) / 3 * LD(kPi) * R * R * R * 1000; }
 
 // ---------------------------------------------------------------- references
 // The resistance laws of docs/physics.md §5 written out again in long double
-// (independent of kernels/lubrication.hpp), with their antiderivatives.
+// (independent of kernels/laws/lubrication.hpp), with their antiderivatives.
 enum class Law { PairFull, PairLeading, WallCoxBrenner };
 
 struct Resistance {
@@ -188,12 +188,13 @@ double pair_gap(const TestSystem& s) {
 
 double wall_gap(const TestSystem& s) { return s.x()[1] - kR; }
 
-StepperOptions implicit_at_paper_step(bool drag) {
+coagflow::testing::StepperSetup implicit_at_paper_step(bool drag) {
   StepperOptions o;
   o.integrator = Integrator::Implicit;
   o.dt = 1e-10;
-  o.drag = drag;
-  return o;
+  StepperSeams seams;
+  seams.drag = drag;
+  return {o, seams};
 }
 
 // Compares simulated and reference crossings, and checks the exact first

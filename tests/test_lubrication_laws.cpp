@@ -1,4 +1,4 @@
-// Unit tests of the lubrication resistances (kernels/lubrication.hpp):
+// Unit tests of the lubrication resistances (kernels/laws/lubrication.hpp):
 // Jeffrey-Onishi squeeze against the equal-sphere formula, pair symmetry,
 // the h_in/h_out window, Cox-Brenner wall limit, log-order shear terms, the
 // Goldman-Cox-Brenner wall block, and the docs/physics.md §8 time scales.
@@ -7,8 +7,8 @@
 #include <cmath>
 #include <random>
 
-#include "kernels/lubrication.hpp"
-#include "kernels/tangential.hpp"
+#include "kernels/laws/lubrication.hpp"
+#include "kernels/laws/tangential.hpp"
 
 using namespace coagflow;
 using namespace coagflow::law;

@@ -90,6 +90,12 @@ double largest_nonaffine(const NeighborList::DisplacementCheck& check, const Par
   return std::sqrt(double(d2));
 }
 
+// The stepper's rebuild test without shear (G = 0): some particle has moved
+// more than skin/2 since the build.
+bool needs_rebuild(const NeighborList& nl, const Particles& P) {
+  return !nl.list_valid(Real(largest_nonaffine(nl.displacement_check(0, 0), P)), 0, 0);
+}
+
 }  // namespace
 
 class NeighborListAgainstBruteForce : public ::testing::TestWithParam<std::tuple<int, double>> {};
@@ -152,7 +158,7 @@ TEST(NeighborList, RebuildAfterMotionMatchesFreshSearch) {
   Particles P = make_particles(x, R);
   NeighborList nl(600, cutoff, skin, Box{L});
   nl.build(P);
-  EXPECT_FALSE(nl.needs_rebuild(P));
+  EXPECT_FALSE(needs_rebuild(nl, P));
   // Move every particle by up to a skin, some across the periodic faces.
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -162,11 +168,11 @@ TEST(NeighborList, RebuildAfterMotionMatchesFreshSearch) {
     x[i + 2] = std::fmod(x[i + 2] + 0.3 * u(rng) + L, L);
   }
   Particles P2 = make_particles(x, R);
-  EXPECT_TRUE(nl.needs_rebuild(P2)) << "displacements beyond skin/2 must trigger a rebuild";
+  EXPECT_TRUE(needs_rebuild(nl, P2)) << "displacements beyond skin/2 must trigger a rebuild";
   nl.build(P2);
   bool sorted = false;
   EXPECT_EQ(listed(nl, &sorted), brute_force(x, L, cutoff + skin));
-  EXPECT_FALSE(nl.needs_rebuild(P2));
+  EXPECT_FALSE(needs_rebuild(nl, P2));
   EXPECT_EQ(nl.builds, 2);
 }
 
@@ -178,10 +184,10 @@ TEST(NeighborList, SmallDisplacementDoesNotTriggerRebuild) {
   nl.build(P);
   for (size_t i = 0; i < x.size(); i += 3) x[i] = std::fmod(x[i] + 0.19, L);  // < skin/2
   Particles P2 = make_particles(x, R);
-  EXPECT_FALSE(nl.needs_rebuild(P2));
+  EXPECT_FALSE(needs_rebuild(nl, P2));
   x[0] = std::fmod(x[0] + 0.02, L);  // particle 0 now moved 0.21 > skin/2
   Particles P3 = make_particles(x, R);
-  EXPECT_TRUE(nl.needs_rebuild(P3));
+  EXPECT_TRUE(needs_rebuild(nl, P3));
 }
 
 // The stepper's shear-aware test (NeighborList::list_valid): under an affine
@@ -214,7 +220,7 @@ TEST(NeighborList, ShearAwareTestKeepsTheListCompleteUnderAffineShear) {
     }
     ASSERT_LE(dmax, d);
     Particles P2 = make_particles(x, R);
-    EXPECT_TRUE(nl.needs_rebuild(P2)) << "the plain skin/2 test fires: G t L = " << Gt * L;
+    EXPECT_TRUE(needs_rebuild(nl, P2)) << "the plain skin/2 test fires: G t L = " << Gt * L;
     // The device-side measure of d agrees with the host's.
     EXPECT_NEAR(largest_nonaffine(nl.displacement_check(1.0, Gt), P2), dmax, 1e-12);
     // Every pair within the cut-off now is in the list built before the shear.

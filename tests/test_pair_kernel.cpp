@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "kernels/contact_seeding.hpp"
-#include "kernels/jkr.hpp"
+#include "kernels/laws/jkr.hpp"
 #include "kernels/pair_forces.hpp"
 #include "tests/test_support.hpp"
 
@@ -306,7 +306,7 @@ TEST(PairKernel, ClusterConservesMomentumAndAngularMomentum) {
   EXPECT_LT(normv(sumL), 1e-13 * scaleL);
 }
 
-// The vector batches of contacts (kernels/contact_batch.hpp) compute what
+// The vector batches of contacts (kernels/host/contact_batch.hpp) compute what
 // the one-at-a-time path computes, to the bit: forces, torques and springs
 // of the random cluster (polydisperse, lubrication on) over several calls.
 TEST(PairKernel, ContactBatchesMatchOneContactAtATimeToTheBit) {

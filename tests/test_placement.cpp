@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "core/placement.hpp"
+#include "drivers/positions_file.hpp"
 
 using namespace coagflow;
 

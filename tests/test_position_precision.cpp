@@ -15,7 +15,7 @@
 #include <limits>
 #include <vector>
 
-#include "kernels/jkr.hpp"
+#include "kernels/laws/jkr.hpp"
 #include "kernels/pair_forces.hpp"
 #include "kernels/wall_forces.hpp"
 #include "tests/test_support.hpp"

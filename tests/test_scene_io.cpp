@@ -12,7 +12,8 @@
 #include <vector>
 
 #include "core/derived.hpp"
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
+#include "drivers/scene_file.hpp"
 
 namespace fs = std::filesystem;
 using namespace coagflow;

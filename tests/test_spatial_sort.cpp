@@ -20,7 +20,7 @@
 #include "core/spatial_sort.hpp"
 #include "drivers/simulation.hpp"
 #include "kernels/contact_seeding.hpp"
-#include "kernels/jkr.hpp"
+#include "kernels/laws/jkr.hpp"
 #include "snapshot_reader.hpp"
 #include "test_support.hpp"
 

@@ -18,8 +18,8 @@
 
 #include "core/placement.hpp"
 #include "kernels/contact_seeding.hpp"
-#include "kernels/jkr.hpp"
-#include "kernels/lubrication.hpp"
+#include "kernels/laws/jkr.hpp"
+#include "kernels/laws/lubrication.hpp"
 #include "tests/test_support.hpp"
 
 using namespace coagflow;
@@ -267,9 +267,9 @@ std::unique_ptr<TestSystem> pressed_on_wall(Integrator integ, double dt, double 
   Scene sc;  // paper defaults, R = 125 nm, G = 1e5
   const double R = sc.particles.radius, L = 16 * R;
   const std::vector<double> x = {L / 2, 1.008 * R, L / 2};
-  StepperOptions o = options(integ, dt);
-  o.explicit_rate_guard = rate_guard;
-  auto sys = make_system(sc, x, flow_velocities(x, sc.flow.shear_rate), {}, {}, L, o);
+  StepperSeams seams;
+  seams.explicit_rate_guard = rate_guard;
+  auto sys = make_system(sc, x, flow_velocities(x, sc.flow.shear_rate), {}, {}, L, {options(integ, dt), seams});
   sys->stepper->set_external_force(host_to_view(1, {0, -push, 0}));
   return sys;
 }
@@ -281,9 +281,9 @@ std::unique_ptr<TestSystem> clamped_cluster(Integrator integ, double dt, bool ra
   const double d = 2 * R - zero_load_overlap(sc, R / 2, sc.particles.surface_energy, sc.particles.young_modulus,
                                               sc.particles.poisson_ratio);
   const std::vector<double> x = fcc13(L / 2, L / 2, L / 2, d);
-  StepperOptions o = options(integ, dt);
-  o.explicit_rate_guard = rate_guard;
-  auto sys = make_system(sc, x, flow_velocities(x, sc.flow.shear_rate), {}, {}, L, o);
+  StepperSeams seams;
+  seams.explicit_rate_guard = rate_guard;
+  auto sys = make_system(sc, x, flow_velocities(x, sc.flow.shear_rate), {}, {}, L, {options(integ, dt), seams});
   EXPECT_EQ(seed_contacts(sys->P, sys->stepper->neighbors(), sys->C, sys->ip), 36);
   return sys;
 }

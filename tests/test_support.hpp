@@ -10,9 +10,9 @@
 #include "core/contacts.hpp"
 #include "core/particles.hpp"
 #include "core/placement.hpp"
-#include "core/scene.hpp"
-#include "core/scene_io.hpp"
-#include "core/time_stepper.hpp"
+#include "core/scene/scene.hpp"
+#include "core/scene/scene_io.hpp"
+#include "drivers/time_stepper.hpp"
 #include "kernels/interaction_setup.hpp"
 
 namespace coagflow::testing {
@@ -81,6 +81,14 @@ void upload(const View& view, const std::vector<double>& host) {
   Kokkos::deep_copy(view, h);
 }
 
+// The stepper's options with its test seams (make_system's argument): a
+// StepperOptions alone converts to one with the default seams.
+struct StepperSetup {
+  StepperOptions options;
+  StepperSeams seams;
+  StepperSetup(StepperOptions o = StepperOptions{}, StepperSeams s = StepperSeams{}) : options(o), seams(s) {}
+};
+
 // x, v, omega: n*3 row-major (v, omega may be empty = zero); radius: n (empty = scene radius).
 // L: box edge (0 = box_length(scene)). `interaction_tweak` may edit the interaction
 // parameters (e.g. switch a term off) before the stepper is built.
@@ -88,7 +96,7 @@ template <class Tweak = void (*)(InteractionParams&)>
 inline std::unique_ptr<TestSystem> make_system(const Scene& scene_in, const std::vector<double>& x,
                                                const std::vector<double>& v = {}, const std::vector<double>& omega = {},
                                                std::vector<double> radius = {}, double L = 0,
-                                               StepperOptions opt = StepperOptions{},
+                                               StepperSetup setup = StepperSetup{},
                                                Tweak interaction_tweak = [](InteractionParams&) {}) {
   auto sys = std::make_unique<TestSystem>();
   sys->scene = scene_in;
@@ -124,8 +132,9 @@ inline std::unique_ptr<TestSystem> make_system(const Scene& scene_in, const std:
   Kokkos::deep_copy(sys->P.id, hid);
   sys->ip = make_interaction_params(scene_in, L, scene_in.particles.radius);
   interaction_tweak(sys->ip);
+  StepperOptions opt = setup.options;
   if (opt.skin <= 0) opt.skin = scene_in.time.skin * scene_in.particles.radius;
-  sys->stepper = std::make_unique<TimeStepper>(sys->P, sys->C, sys->ip, opt);
+  sys->stepper = std::make_unique<TimeStepper>(sys->P, sys->C, sys->ip, opt, setup.seams);
   sys->flow.prescribed = true;
   sys->flow.shear_rate = scene_in.flow.shear_rate;
   return sys;
@@ -161,10 +170,11 @@ inline std::unique_ptr<TestSystem> sheared_adhesive_suspension(Integrator integ,
     for (int d = 0; d < 3; ++d) v[3 * i + d] = jiggle(rng) + (d == 0 ? sc.flow.shear_rate * conf.x[3 * i + 1] : 0.0);
   StepperOptions o;
   o.integrator = integ;
-  o.contact_records = contact_records;
   o.dt = 1e-11;
   o.speed_limit = 100 * sc.flow.shear_rate * L;
-  return make_system(sc, conf.x, v, {}, conf.radius, L, o);
+  StepperSeams seams;
+  seams.contact_records = contact_records;
+  return make_system(sc, conf.x, v, {}, conf.radius, L, {o, seams});
 }
 
 }  // namespace coagflow::testing

@@ -1,4 +1,4 @@
-// Unit tests of the tangential contact laws (kernels/tangential.hpp):
+// Unit tests of the tangential contact laws (kernels/laws/tangential.hpp):
 // spring projection, sliding/twisting/rolling with their caps, coefficients,
 // and the sign conventions of the contact-point velocity.
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <random>
 
-#include "kernels/tangential.hpp"
+#include "kernels/laws/tangential.hpp"
 
 using namespace coagflow;
 using namespace coagflow::law;

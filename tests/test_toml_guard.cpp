@@ -1,4 +1,4 @@
-// The guard in front of the TOML reader (core/toml_guard.hpp): non-ASCII
+// The guard in front of the TOML reader (core/scene/toml_guard.hpp): non-ASCII
 // characters outside strings and comments, and right after a line-ending
 // backslash in a multi-line basic string, and table headers that do not
 // begin with a key, are refused with their line and column; everything
@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "core/scene_io.hpp"
-#include "core/toml_guard.hpp"
+#include "core/scene/scene_io.hpp"
+#include "core/scene/toml_guard.hpp"
 
 namespace coagflow {
 namespace {

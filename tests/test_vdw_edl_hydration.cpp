@@ -6,10 +6,10 @@
 #include <cmath>
 #include <vector>
 
-#include "kernels/dlvo_join.hpp"
-#include "kernels/electrostatic.hpp"
-#include "kernels/hydration.hpp"
-#include "kernels/vdw.hpp"
+#include "kernels/laws/dlvo_join.hpp"
+#include "kernels/laws/electrostatic.hpp"
+#include "kernels/laws/hydration.hpp"
+#include "kernels/laws/vdw.hpp"
 
 using namespace coagflow;
 using namespace coagflow::law;

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "kernels/contact_seeding.hpp"
-#include "kernels/hydration.hpp"
-#include "kernels/jkr.hpp"
-#include "kernels/vdw.hpp"
+#include "kernels/laws/hydration.hpp"
+#include "kernels/laws/jkr.hpp"
+#include "kernels/laws/vdw.hpp"
 #include "tests/test_support.hpp"
 
 namespace coagflow {

@@ -1,7 +1,7 @@
 // Scene files: one table of keys drives parsing, writing and comparing, so
-// a key added to core/scene.hpp needs one line here (and a row in
+// a key added to core/scene/scene.hpp needs one line here (and a row in
 // docs/scenes.md). Validation rules are written out per key below.
-#include "core/scene_io.hpp"
+#include "core/scene/scene_io.hpp"
 
 #include <toml++/toml.h>
 
@@ -11,13 +11,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
 
 #include "core/derived.hpp"
-#include "core/toml_guard.hpp"
+#include "core/scene/toml_guard.hpp"
 
 namespace coagflow {
 
@@ -463,7 +462,7 @@ void apply_override(Scene& s, const std::string& text, Context& ctx) {
   bool is_toml = false;
   try {
     const std::string snippet = "v = " + value;
-    if (toml_text_problem(snippet).line == 0) {  // (else toml++ must not read it: core/toml_guard.hpp)
+    if (toml_text_problem(snippet).line == 0) {  // (else toml++ must not read it: core/scene/toml_guard.hpp)
       parsed = toml::parse(snippet);
       is_toml = parsed.size() == 1 && parsed.contains("v");
     }
@@ -734,23 +733,6 @@ Scene parse_scene_string(const std::string& toml_text, const std::string& source
   ctx.source = source_name;
   ctx.file_dir = folder_of(source_name);
   return parse_with(toml_text, ctx, overrides);
-}
-
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
-  std::string text;
-  if (!path.empty()) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw SceneError(path + ": cannot read the scene file (no such file)");
-    if (fs::is_directory(path, ec)) throw SceneError(path + ": cannot read the scene file (it is a folder)");
-    if (!fs::is_regular_file(path, ec))
-      throw SceneError(path + ": cannot read the scene file (not a regular file: a scene is a TOML file on disk)");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw SceneError(path + ": cannot read the scene file");
-    std::ostringstream buf;
-    buf << in.rdbuf();
-    text = buf.str();
-  }
-  return parse_scene_string(text, path, overrides);
 }
 
 void resolve_scene(Scene& s) { resolve(s, nullptr, fs::current_path()); }

@@ -1,9 +1,9 @@
-#include "core/time_stepper.hpp"
+#include "drivers/time_stepper.hpp"
 
 #include <limits>
 #include <sstream>
 
-#include "core/home_shares.hpp"
+#include "kernels/host/home_shares.hpp"
 
 namespace coagflow {
 
@@ -19,15 +19,16 @@ Real neighbor_cutoff(const Particles& P, const InteractionParams& ip) {
   return 2 * rmax + ip.pair_reach_gap;
 }
 
-TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams& ip, StepperOptions opt)
-    : P_(P), C_(C), ip_(ip), opt_(opt), nl_(P.n, neighbor_cutoff(P, ip), opt.skin, Box{ip.box}), implicit_(P.n) {
-  implicit_.vector_lanes = opt.vector_lanes;
+TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams& ip, StepperOptions opt,
+                         StepperSeams seams)
+    : P_(P), C_(C), ip_(ip), opt_(opt), seams_(seams), nl_(P.n, neighbor_cutoff(P, ip), opt.skin, Box{ip.box}), implicit_(P.n) {
+  implicit_.vector_lanes = seams.vector_lanes;
   const Real cutoff = nl_.cutoff;
   if (cutoff + opt.skin > Real(0.5) * ip.box)
     throw std::invalid_argument("the box (" + std::to_string(ip.box) + " m) is smaller than twice the neighbour reach (" +
                                 std::to_string(cutoff + opt.skin) + " m): use more particles or a larger scene.box");
   nl_.build(P_);
-  if (opt_.contact_records) load_contact_records(C_, nl_.offsets, nl_.neighbors);
+  if (seams_.contact_records) load_contact_records(C_, nl_.offsets, nl_.neighbors);
   ensure_buffers();
   wall_lub_.ensure(P.n);
   refresh_inverse_masses();
@@ -47,7 +48,7 @@ void TimeStepper::refresh_inverse_masses() {
   // The drag's damping rate (c_d/m), largest first: what ForceAssembly's
   // rate bound reduces to without lubrication.
   auto R = P_.radius;
-  const Real visc = opt_.drag ? ip_.viscosity : Real(0);
+  const Real visc = seams_.drag ? ip_.viscosity : Real(0);
   using Loc = Kokkos::MaxLoc<Real, int>;
   Loc::value_type best;
   Kokkos::parallel_reduce(
@@ -70,7 +71,7 @@ void TimeStepper::ensure_buffers() {
 void TimeStepper::relist() {
   write_back_contact_records(C_);  // the records index the old list's entries
   nl_.build(P_);
-  if (opt_.contact_records) load_contact_records(C_, nl_.offsets, nl_.neighbors);
+  if (seams_.contact_records) load_contact_records(C_, nl_.offsets, nl_.neighbors);
 }
 
 void TimeStepper::rebuild_neighbors() {
@@ -108,14 +109,14 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   fa.ext = external_force_;
   fa.has_ext = external_force_.extent(0) > 0;
   fa.R = P_.radius; fa.inv_mass = inv_mass_; fa.inv_inertia = inv_inertia_;
-  fa.explicit_drag = opt_.drag && !implicit;
+  fa.explicit_drag = seams_.drag && !implicit;
   fa.viscosity = ip_.viscosity;
   fa.flow = flow;
   fa.pairs = make_pair_gather(nl_, C_, ip_, links_, pair_results_);
   fa.wall = make_wall_evaluator(P_, C_, ip_, dt_history, implicit, wall_lub_);
   // Without lubrication the bound is the drag's rate, fixed per particle:
   // checked once per refresh_inverse_masses, not in every step's kernel.
-  const bool rate_guard = !implicit && opt_.explicit_rate_guard;
+  const bool rate_guard = !implicit && seams_.explicit_rate_guard;
   fa.rate_bound = rate_guard && ip_.lubrication;
   fa.kick = kick;
   fa.drift_next = kick && drift_next;
@@ -124,7 +125,7 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   fa.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 2 - build_step_) * opt_.dt);
   fa.dt = opt_.dt; fa.L = ip_.box; fa.vmax = opt_.speed_limit; fa.vmax2 = opt_.speed_limit * opt_.speed_limit;
   // Threads take chunks of 256 particles (blocks of ForceAssembly::kBlock),
-  // from their home shares first (core/home_shares.hpp): the particles stay
+  // from their home shares first (kernels/host/home_shares.hpp): the particles stay
   // on the core whose cache holds them, and a core slowed by another process
   // does not keep the other waiting. Each
   // particle's results do not depend on the order; the summary's maxima and
@@ -134,7 +135,7 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   // thread.
   StepSummary sum;
   fa.n = P_.n;
-  fa.vector_lanes = opt_.vector_lanes;
+  fa.vector_lanes = seams_.vector_lanes;
   parallel_reduce_on_home_shares("coagflow::force_assembly", fa.call_count(), 256 / ForceAssembly::kBlock, fa, sum);
   st.max_overlap_ratio = math::max(ps.max_overlap_ratio, sum.max_penetration);
   st.upper_wall_force_x = sum.upper_force_x;
@@ -176,8 +177,8 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
   if (opt_.integrator == Integrator::Implicit) {
     compute_forces(flow, dt, true, false, st);
     FlowAtParticles fl = flow;
-    if (!opt_.drag) fl.prescribed = true, fl.shear_rate = 0;
-    const Real visc = opt_.drag ? ip_.viscosity : Real(0);
+    if (!seams_.drag) fl.prescribed = true, fl.shear_rate = 0;
+    const Real visc = seams_.drag ? ip_.viscosity : Real(0);
     const ImplicitSolveResult r = implicit_.solve(P_, nl_, links_, wall_lub_, visc, fl, dt, opt_.implicit_tolerance,
                                                   opt_.implicit_iterations);
     st.cg_iterations = r.iterations;
@@ -199,7 +200,7 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     drift.box = box; drift.dt = dt; drift.L = ip_.box; drift.vmax = opt_.speed_limit;
     drift.moved = nl_.displacement_check(ip_.shear_rate, (step_ + 1 - build_step_) * dt);
     drift.n = P_.n;
-    drift.vector_lanes = opt_.vector_lanes;
+    drift.vector_lanes = seams_.vector_lanes;
     Kokkos::parallel_reduce("coagflow::drift", Kokkos::RangePolicy<ExecSpace>(0, drift.call_count()), drift, sum);
   } else {
     // Velocity Verlet: kick with F(t) and drift (one kernel), rebuild the

@@ -25,7 +25,7 @@
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
-#include "kernels/drag.hpp"
+#include "kernels/laws/drag.hpp"
 #include "kernels/drag_forces.hpp"
 #include "kernels/pair_forces.hpp"
 #include "kernels/wall_forces.hpp"
@@ -199,7 +199,7 @@ struct ForceAssembly {
   Box box;
   NeighborList::DisplacementCheck moved;  // for the next step's list test
   Real dt = 0, L = 0, vmax = 0, vmax2 = 0;  // vmax2 = vmax^2
-  bool vector_lanes = true;  // StepperOptions::vector_lanes
+  bool vector_lanes = true;  // StepperSeams::vector_lanes
 
   // Particles a call (kParticleBlock: eight in the host layout, one in the
   // device layout). A block of quiet particles (no pair, wall or external
@@ -369,7 +369,7 @@ struct Drift {
   Box box;
   Real dt = 0, L = 0, vmax = 0;
   NeighborList::DisplacementCheck moved;
-  bool vector_lanes = true;  // StepperOptions::vector_lanes
+  bool vector_lanes = true;  // StepperSeams::vector_lanes
 
   // Blocks of kParticleBlock particles: in the host layout a whole block runs in
   // vector lanes (drift_lanes).

@@ -10,11 +10,11 @@
 // of contacts in one vector loop (kernels/pair_forces.hpp): the same
 // function either way, so both give the same bits.
 #include "core/vec3.hpp"
-#include "kernels/electrostatic.hpp"
-#include "kernels/interaction_params.hpp"
-#include "kernels/jkr.hpp"
-#include "kernels/tangential.hpp"
-#include "kernels/vdw.hpp"
+#include "kernels/laws/electrostatic.hpp"
+#include "kernels/laws/interaction_params.hpp"
+#include "kernels/laws/jkr.hpp"
+#include "kernels/laws/tangential.hpp"
+#include "kernels/laws/vdw.hpp"
 
 namespace coagflow::law {
 

@@ -1,4 +1,4 @@
-#include "core/cluster_stats.hpp"
+#include "drivers/cluster_stats.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

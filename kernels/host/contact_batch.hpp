@@ -12,7 +12,7 @@
 // one-at-a-time path computes, to the bit (tested).
 #include <initializer_list>
 
-#include "kernels/pair_contact_law.hpp"
+#include "kernels/laws/pair_contact_law.hpp"
 
 namespace coagflow {
 

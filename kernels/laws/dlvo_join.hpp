@@ -20,9 +20,9 @@
 
 #include "core/math.hpp"
 #include "core/types.hpp"
-#include "kernels/electrostatic.hpp"
-#include "kernels/jkr.hpp"
-#include "kernels/vdw.hpp"
+#include "kernels/laws/electrostatic.hpp"
+#include "kernels/laws/jkr.hpp"
+#include "kernels/laws/vdw.hpp"
 
 namespace coagflow::law {
 

@@ -12,7 +12,7 @@
 //
 // Every function returns a scalar coefficient c >= 0 (N s/m). How to apply it
 // (n from i to j, or from the particle to the wall; w the contact-point
-// velocity of kernels/tangential.hpp):
+// velocity of kernels/laws/tangential.hpp):
 //   normal, pair or wall:  F_i = -c (w.n) n,  F_j = -F_i;
 //   tangential, pair:      F_i = -c w_t, F_j = -F_i, torques R_i n x F_i on i
 //                          and R_j n x F_i on j (as for sliding; the pair then

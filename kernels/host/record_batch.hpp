@@ -21,9 +21,9 @@
 #include "core/contacts.hpp"
 #include "core/math.hpp"
 #include "core/vec3.hpp"
-#include "kernels/contact_batch.hpp"
-#include "kernels/interaction_params.hpp"
-#include "kernels/pair_contact_law.hpp"
+#include "kernels/host/contact_batch.hpp"
+#include "kernels/laws/interaction_params.hpp"
+#include "kernels/laws/pair_contact_law.hpp"
 
 namespace coagflow {
 

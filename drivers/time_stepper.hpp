@@ -14,10 +14,10 @@
 #include "core/contacts.hpp"
 #include "core/neighbor_list.hpp"
 #include "core/particles.hpp"
-#include "core/step_kernels.hpp"
+#include "kernels/step_kernels.hpp"
 #include "kernels/drag_forces.hpp"
 #include "kernels/implicit_hydrodynamics.hpp"
-#include "kernels/interaction_params.hpp"
+#include "kernels/laws/interaction_params.hpp"
 #include "kernels/pair_forces.hpp"
 #include "kernels/wall_forces.hpp"
 
@@ -37,7 +37,13 @@ struct StepperOptions {
   // Guard: a CG solve stopped by the cap with a relative residual above this
   // has not found the new velocities (raise implicit_iterations or reduce dt).
   Real implicit_fail_residual = 1e-6;
-  bool drag = true;           // Stokes drag and fluid torque (off only in tests)
+};
+
+// Switches only tests and benchmarks turn, to compare a code path with the
+// one it must equal to the bit or to isolate one force; a run (Simulation)
+// always takes these defaults.
+struct StepperSeams {
+  bool drag = true;  // Stokes drag and fluid torque
   // Guard, explicit only: stop when dt times the Gershgorin bound of the
   // lubrication + drag rates (M^-1 C) passes 2, the stability limit of an
   // explicit damping update. Without it a particle pressed on a wall settles
@@ -46,11 +52,11 @@ struct StepperOptions {
   bool explicit_rate_guard = true;
   // Host: blocks of particles without pair, wall or external loads advance
   // in vector lanes in fused explicit steps (ForceAssembly::quiet_block),
-  // with the same bits as one at a time. Off only in tests, to compare.
+  // with the same bits as one at a time.
   bool vector_lanes = true;
   // The histories of the contacts that existed at the last neighbour build
   // kept in entry order (ContactRecords), with the same bits as in the table
-  // slots only. Off only in tests, to compare.
+  // slots only.
   bool contact_records = true;
 };
 
@@ -72,7 +78,8 @@ Real neighbor_cutoff(const Particles& P, const InteractionParams& ip);
 
 class TimeStepper {
  public:
-  TimeStepper(Particles& P, ContactStore& C, const InteractionParams& ip, StepperOptions opt);
+  TimeStepper(Particles& P, ContactStore& C, const InteractionParams& ip, StepperOptions opt,
+              StepperSeams seams = StepperSeams{});
 
   // Advances one step of opt.dt; `flow` is the fluid seen by the particles.
   StepStats step(const FlowAtParticles& flow);
@@ -165,6 +172,7 @@ class TimeStepper {
   ContactStore& C_;
   InteractionParams ip_;
   StepperOptions opt_;
+  StepperSeams seams_;
   NeighborList nl_;
   LubricationLinks links_;
   PairResults pair_results_;

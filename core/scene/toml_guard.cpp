@@ -1,4 +1,4 @@
-#include "core/toml_guard.hpp"
+#include "core/scene/toml_guard.hpp"
 
 namespace coagflow {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scene.hpp"
+#include "core/scene/scene.hpp"
 
 namespace coagflow {
 
@@ -17,16 +17,14 @@ struct SceneError : std::runtime_error {
   using runtime_error::runtime_error;
 };
 
-// Parses a scene file ("" = the empty scene, i.e. all defaults), applies
+// Parses TOML text (drivers/scene_file.hpp reads it from a file), applies
 // the overrides in order, resolves and validates. Throws SceneError.
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
-
-// The same for TOML text; source_name names it in messages, and a relative
-// scene.positions in the text is taken relative to source_name's folder.
+// source_name names the text in messages, and a relative scene.positions in
+// the text is taken relative to source_name's folder.
 Scene parse_scene_string(const std::string& toml_text, const std::string& source_name,
                          const std::vector<std::string>& overrides = {});
 
-// Fills the fields other keys determine (load_scene does this; call it on a
+// Fills the fields other keys determine (parse_scene_string does this; call it on a
 // scene built in code before validate_scene):
 //  - scene.box > 0: scene.volume_fraction = N (4/3) pi Rp^3 / box^3;
 //  - particles.ionic_strength > 0: particles.debye_length = 0.304 nm / sqrt(I);

@@ -3,10 +3,10 @@
 // the kernels (no pointers, no host objects). Built once from the scene by
 // make_interaction_params (kernels/interaction_setup.cpp).
 #include "core/types.hpp"
-#include "kernels/electrostatic.hpp"
-#include "kernels/hydration.hpp"
-#include "kernels/jkr.hpp"
-#include "kernels/lubrication.hpp"
+#include "kernels/laws/electrostatic.hpp"
+#include "kernels/laws/hydration.hpp"
+#include "kernels/laws/jkr.hpp"
+#include "kernels/laws/lubrication.hpp"
 
 namespace coagflow {
 

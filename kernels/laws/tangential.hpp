@@ -16,7 +16,7 @@
 // Springs are histories the caller stores per contact (ContactStore) and
 // passes back next step; each law returns the updated spring.
 //
-// The laws the contact batches run (kernels/contact_batch.hpp) are forced
+// The laws the contact batches run (kernels/host/contact_batch.hpp) are forced
 // inline: one call left out of line keeps the batches' loop from
 // vectorizing (perf/RESULTS.md §8, forced inlining).
 #include "core/math.hpp"

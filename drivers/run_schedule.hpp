@@ -1,0 +1,36 @@
+#pragma once
+// When a run does what: its last step, the cadences of output rows and
+// snapshots, the particle steps per fluid step, the spatial sorts, and how
+// many particle steps a one-way run may take as one batch. Pure arithmetic
+// on the scene; Simulation::run() follows it.
+#include "core/scene/scene.hpp"
+
+namespace coagflow {
+
+struct RunSchedule {
+  double dt = 0;              // particle step, s
+  long long end_step = -1;    // step the run ends at; -1 = no end set (runs until stopped)
+  double output_dt = 0;       // time between output rows, s
+  double snapshot_dt = 0;     // time between snapshots, s
+  int substeps = 1;           // particle steps per fluid step (1 without a fluid)
+  double fluid_dt = 0;        // substeps * dt
+  int sort_every = 0;         // spatial sort every this many steps; 0 = never
+
+  // The earliest of time.end_time, time.end_tGphi and time.max_steps ends
+  // the run. Cadences are in t G phi; without shear they count in units of
+  // 1000 steps. `two_way`: the fluid steps time.fluid_steps_per_shear_time
+  // times per 1/G.
+  static RunSchedule for_scene(const Scene& scene, bool two_way);
+
+  bool finished(long long step) const { return end_step >= 0 && step >= end_step; }
+  bool sort_due(long long step) const { return sort_every > 0 && step % sort_every == 0; }
+  // Whether the time of `step` has reached an event due at time `due`
+  // (half a step early, so rounding never skips one).
+  bool reached(long long step, double due) const { return static_cast<double>(step) * dt >= due - 0.5 * dt; }
+  // Particle steps from `step` on that a run without a fluid may take as
+  // one batch: up to the next output row, snapshot, sort or the end, at
+  // most `cap`, at least 1.
+  long long quiet_batch(long long step, double next_output_t, double next_snapshot_t, long long cap) const;
+};
+
+}  // namespace coagflow

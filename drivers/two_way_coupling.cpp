@@ -1,0 +1,56 @@
+#include "drivers/two_way_coupling.hpp"
+
+#include "core/spatial_sort.hpp"
+#include "drivers/fluid_setup.hpp"
+#include "fluid/navier_stokes.hpp"
+
+namespace coagflow {
+
+namespace {
+// out += add, row by row (a free function: CUDA lambdas may not live in
+// private members).
+void accumulate_rows(const VecView& out, const VecView& add, int n) {
+  Kokkos::parallel_for(
+      "coagflow::drag_accumulate", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+        for (int c = 0; c < 3; ++c) out(i, c) += add(i, c);
+      });
+}
+}  // namespace
+
+TwoWayCoupling::TwoWayCoupling(const Scene& scene, double box, const Particles& P, FlowAtParticles& flow)
+    : fluid_(std::make_unique<fluid::FluidSolver>(fluid_params_for_scene(scene, box))) {
+  fluid_->set_linear_profile();
+  fluid_->deposit_volume_fraction(P);
+  flow.prescribed = false;
+  flow.u = VecView("coagflow::u_fluid_at_particles", P.n);
+  flow.vorticity = VecView("coagflow::vorticity_at_particles", P.n);
+  drag_sum_ = VecView("coagflow::drag_sum", P.n);
+  drag_now_ = VecView("coagflow::drag_now", P.n);
+  interpolate(P, flow);
+}
+
+TwoWayCoupling::~TwoWayCoupling() = default;
+
+void TwoWayCoupling::interpolate(const Particles& P, FlowAtParticles& flow) const {
+  fluid_->interpolate(P, flow.u, flow.vorticity);
+}
+
+void TwoWayCoupling::add_step_drag(const Particles& P, Real viscosity, const FlowAtParticles& flow) {
+  drag_on_particles(P, viscosity, flow, drag_now_);
+  accumulate_rows(drag_sum_, drag_now_, P.n);
+}
+
+void TwoWayCoupling::step_fluid(const Particles& P, int substeps, double fluid_dt) {
+  fluid_->clear_particle_force();
+  fluid_->add_particle_reaction(P, drag_sum_, Real(1.0 / substeps));
+  Kokkos::deep_copy(drag_sum_, 0);
+  fluid_->deposit_volume_fraction(P);
+  fluid_->step(fluid_dt);
+}
+
+void TwoWayCoupling::permute(const IntView& perm) {
+  permute_rows(drag_sum_, perm);
+  permute_rows(drag_now_, perm);
+}
+
+}  // namespace coagflow
