@@ -37,6 +37,12 @@ inline constexpr bool kHostLayout = std::is_same<MemSpace, Kokkos::HostSpace>::v
 #endif
 inline constexpr const char* kLayoutName = kHostLayout ? "host" : "device";
 
+// The layout as a tag, for kernels that lay out their work as a type (a
+// specialization per layout, e.g. PairPass): LayoutTag is the build's.
+struct HostLayout {};
+struct DeviceLayout {};
+using LayoutTag = std::conditional_t<kHostLayout, HostLayout, DeviceLayout>;
+
 // Particles a call of the per-particle kernels that run blocks of them in
 // vector lanes on a CPU (ForceAssembly, Drift, the implicit solve's setup):
 // eight (an AVX-512 vector of doubles) in the host layout, one in the

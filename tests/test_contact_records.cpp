@@ -67,7 +67,7 @@ TEST(ContactRecords, ARunIsTheSameWhetherThePairLoopReadsRecordsOrSlots) {
 
 TEST(ContactRecords, UnequalSpheresGiveTheSameRunFromRecordsAsFromSlots) {
   // Pairs off the scene's nominal radius take their own JKR scales in the
-  // record batches (PairEvaluator::flush_records).
+  // record batches (RecordedContacts::flush).
   auto with_records = testing::sheared_adhesive_suspension(Integrator::Explicit, true, 0.2);
   auto from_slots = testing::sheared_adhesive_suspension(Integrator::Explicit, false, 0.2);
   const V radius = TestSystem::copy(with_records->P.radius);

@@ -164,6 +164,16 @@ struct RigidRotation {
   V v_at(const V& x, double c) const {  // v = Omega z x (x - c)
     return {-Omega * (x[1] - c), Omega * (x[0] - c), 0, -Omega * (x[4] - c), Omega * (x[3] - c), 0};
   }
+  // Turns the pair a quarter turn about z, one evaluation a step; returns the steps.
+  int quarter_turn(BondedPair& bp) const {
+    const int steps = static_cast<int>(0.5 * kPi / (Omega * dt));
+    const double c = 0.5 * bp.L;
+    for (int k = 0; k <= steps; ++k) {
+      const V x = x_at(bp, Omega * dt * k);
+      evaluate(*bp.sys, x, v_at(x, c), {0, 0, Omega, 0, 0, Omega}, dt, false);
+    }
+    return steps;
+  }
 };
 
 // A rigidly rotating pair has no relative motion at the contact: its springs
@@ -172,13 +182,8 @@ TEST(PairKernel, RigidlyRotatingPairKeepsSpringsRelaxed) {
   for (double d : {1.2114, 4.0}) {
     BondedPair bp(d);
     const RigidRotation rot{1e7, 1e-10};  // 1e-3 rad a step; the pair keeps its neighbour row
-    const int steps = static_cast<int>(0.5 * kPi / (rot.Omega * rot.dt));
     const double cap = bp.sys->scene.particles.friction * bp.load();
-    const double c = 0.5 * bp.L;
-    for (int k = 0; k <= steps; ++k) {
-      const V x = rot.x_at(bp, rot.Omega * rot.dt * k);
-      evaluate(*bp.sys, x, rot.v_at(x, c), {0, 0, rot.Omega, 0, 0, rot.Omega}, rot.dt, false);
-    }
+    rot.quarter_turn(bp);
     const V x = bp.sys->x();
     const Vec n = (1.0 / normv(at(x, 1) - at(x, 0))) * (at(x, 1) - at(x, 0));
     ASSERT_GT(n.y, 0.999) << "the pair turned by a quarter";
@@ -205,12 +210,7 @@ TEST(PairKernel, LoadedSpringRotatesWithThePair) {
   ASSERT_LT(std::hypot(ft_y, ft_z), 0.9 * cap) << "must stay below the cap (no slip)";
 
   const RigidRotation rot{1e7, 1e-10};  // 1e-3 rad a step; the pair keeps its neighbour row
-  const int steps = static_cast<int>(0.5 * kPi / (rot.Omega * rot.dt));
-  const double c = 0.5 * bp.L;
-  for (int k = 0; k <= steps; ++k) {
-    const V x = rot.x_at(bp, rot.Omega * rot.dt * k);
-    evaluate(*bp.sys, x, rot.v_at(x, c), {0, 0, rot.Omega, 0, 0, rot.Omega}, rot.dt, false);
-  }
+  const int steps = rot.quarter_turn(bp);
   const V x = bp.sys->x();
   const Vec n = (1.0 / normv(at(x, 1) - at(x, 0))) * (at(x, 1) - at(x, 0));
   const Vec t = crossv({0, 0, 1}, n);

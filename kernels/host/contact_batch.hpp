@@ -1,9 +1,9 @@
 #pragma once
 // A batch of particle-particle contacts whose laws run in one vector loop
-// on a CPU (PairEvaluator::flush). The contacts' inputs are gathered here
-// as structure of arrays, one lane per contact, the law
-// (law::pair_contact_load<true>, the whole model) runs over the lanes, and
-// the results go back to the pair results and contact tables.
+// on a CPU (BatchedContacts::flush, kernels/host/pair_batches.hpp). The
+// contacts' inputs are gathered here as structure of arrays, one lane per
+// contact, the law (law::pair_contact_load<true>, the whole model) runs over
+// the lanes, and the results go back to the pair results and contact tables.
 //
 // Why: a contact's law is about a hundred dependent floating-point
 // operations with divisions and roots; one contact at a time the processor
@@ -44,8 +44,8 @@ law::PairContactLoad lane_load(const Batch& B, int c) {
 }  // namespace detail
 
 struct ContactBatch {
-  // The contacts of one PairEvaluator call (16 rows, about 45 in a
-  // contact-rich scene) fit in one flush.
+  // The contacts of one call of the host pass (PairPass<HostLayout>: 16
+  // rows, about 45 in a contact-rich scene) fit in one flush.
   static constexpr int kCapacity = 64;
   int count = 0;
   // Where each contact's results go.

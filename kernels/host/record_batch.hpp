@@ -2,7 +2,7 @@
 // A batch of the contacts that have records (ContactRecords: those that
 // existed at the neighbour list's build, most contacts of a contact-rich
 // scene), on a CPU. The pair loop gives each such contact only its indices;
-// the flush (PairEvaluator::flush_records) runs one vector loop in which
+// the flush (RecordedContacts::flush) runs one vector loop in which
 // each lane gathers its pair's positions, velocities, masses and springs
 // and runs the law (law::pair_contact_load<true>, the whole model).
 //
@@ -15,7 +15,7 @@
 //
 // With normal lubrication, a contact's gap is almost always below the inner
 // cut-off eps_in R, where the coefficient no longer depends on it: the
-// lanes take that one (PairEvaluator::flush_records computes it, a
+// lanes take that one (RecordedContacts::flush computes it, a
 // logarithm having no vector form here), and a contact whose gap is above
 // goes one at a time. Scenes with tangential lubrication take ContactBatch.
 #include "core/contacts.hpp"
@@ -66,8 +66,8 @@ struct RecordBatch {
   }
 
   // Lanes [0, padded): the radii, R*, the nominal pair's JKR scales
-  // (PairEvaluator::flush_records fixes the lanes whose R* differs) and no
-  // lubrication (flush_records sets it).
+  // (RecordedContacts::flush fixes the lanes whose R* differs) and no
+  // lubrication (RecordedContacts::flush sets it).
   void prepare(int padded, const Real* R, const PairLawParams& pp) {
     const Real a0_ = pp.uniform_jkr.a0, deltaC_ = pp.uniform_jkr.deltaC, FC_ = pp.uniform_jkr.FC;
     COAGFLOW_SIMD_LOOP
