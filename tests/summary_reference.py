@@ -21,7 +21,9 @@ from run_support import prepared_scene, run, timeseries_rows
 
 N, PHI, R = 120, 0.2, 125e-9
 # Ten particles 2 nm above the adhesive wall: van der Waals draws them onto
-# it within the run, so that n_w crosses N/100 after t = 0.
+# it within the run, so that n_w crosses N/100 after t = 0; sixteen touching
+# pairs put n_p at 32, below N/3 = 40, which the clusters' growth crosses
+# within the run.
 REST = """surface_energy = 1e-3
 [walls]
 lower = "adhesive"
@@ -51,7 +53,7 @@ def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     exe, work = sys.argv[1:]
-    scene = prepared_scene(work, N, PHI, R, 10, 2e-9, seed=2, rest=REST)
+    scene = prepared_scene(work, N, PHI, R, 10, 2e-9, seed=2, doublets=16, rest=REST)
     run_dir = run(exe, scene, os.path.join(work, "summary.run"))
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)
@@ -71,11 +73,12 @@ def main():
     def first_time(column, crit):
         return next((r["t"] for r in rows if r[column] >= crit), None)
 
-    crossings = 0
+    crossed = []  # the thresholds crossed after t = 0
     for key, column in (("c", "n_p"), ("f", "n_w")):
         for label, crit in (("N/3", n / 3.0), ("N/100", n / 100.0)):
             t = first_time(column, crit)
-            crossings += t is not None and t > 0
+            if t is not None and t > 0:
+                crossed.append(f"t_{key}[{label}]")
             expect(f"t_{key}[{label}]", summary[f"t_{key}"][label], t)
             expect(f"tGphi_{key}[{label}]", summary[f"tGphi_{key}"][label], None if t is None else t * g_phi)
 
@@ -100,10 +103,10 @@ def main():
         # small against the mean: compare the spread on the mean's scale.
         if abs(got["std"] - std) > 1e-6 * max(abs(mean), std):
             failures.append(f"steady.{column}.std: summary.json has {got['std']}, timeseries.csv gives {std}")
-    print(f"{len(rows)} rows, {crossings} threshold crossings after t = 0, "
+    print(f"{len(rows)} rows, crossed after t = 0: {', '.join(crossed) or 'none'}; "
           f"{finite_columns} steady columns with values")
-    if crossings < 2 or finite_columns < 8:
-        failures.append("the run must cross thresholds after t = 0 and fill the steady columns")
+    if not {"t_c[N/3]", "t_f[N/100]"} <= set(crossed) or finite_columns < 8:
+        failures.append("the run must cross n_p >= N/3 and n_w >= N/100 after t = 0 and fill the steady columns")
     for line in failures:
         print("FAIL:", line)
     sys.exit(1 if failures else 0)
