@@ -45,7 +45,7 @@ namespace coagflow {
 template <>
 struct PairPass<DeviceLayout> {
   PairEvaluator e;
-  bool batch_contacts = false;  // (no batches in this layout)
+  bool batch_contacts = false;  // ignored: this layout has no batches
   int call_count() const { return e.evaluator_count; }
   KOKKOS_FORCEINLINE_FUNCTION void operator()(int call, Real& ov_max, int& ovf) const {
     OneAtATime one;
