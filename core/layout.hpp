@@ -2,8 +2,8 @@
 // How the kernels lay their work over threads: one choice, made here, for
 // every kernel.
 //  - The host layout (a CPU): a thread of the pair pass takes 16 rows a call
-//    and runs their contact laws in vector batches (kernels/host/contact_batch.hpp,
-//    kernels/host/record_batch.hpp); the per-particle kernels take blocks of
+//    and runs their contact laws in vector batches (PairPass<HostLayout>,
+//    kernels/host/pair_batches.hpp); the per-particle kernels take blocks of
 //    kParticleBlock = 8 particles, quiet blocks in vector lanes; the two big
 //    kernels keep each thread on its home share (kernels/host/home_shares.hpp); a
 //    contact table row is scanned with SSE2.
