@@ -19,7 +19,7 @@
 #include "core/vec3.hpp"
 #include "kernels/laws/drag.hpp"
 #include "kernels/drag_forces.hpp"
-#include "kernels/pair_forces.hpp"
+#include "kernels/pair_evaluator.hpp"  // LubricationLinks
 #include "kernels/wall_forces.hpp"
 
 namespace coagflow {
