@@ -128,6 +128,31 @@ DerivedScales derive_scales(const Scene& s) {
   // Verlet / the implicit integrator's contact forces) is unstable only
   // beyond omega dt = 2, dt = T/pi. The `fast` preset runs between the two.
   d.dt_bound_implicit = d.dt_stable_implicit * 10 / std::acos(-1.0);
+  // implicit-stiff: the normal forces are in the implicit solve; the
+  // sliding springs k_T = 8 G* a0 stay explicit against the implicit drag.
+  // Semi-implicit Euler keeps a spring k on a coordinate of inertia mu,
+  // damped implicitly by c, stable while k dt^2 < 4 mu + 2 c dt
+  // (docs/integrators.md). The stiffest case is a particle inside a compact
+  // cluster, 12 bonds: their springs act on its spin with sum over bonds of
+  // a^2 k_T (1 - n n^T) = 8 R^2 k_T, twice that when its neighbours turn
+  // the other way (mu = I, c = c_r), and on its translation with 16 k_T
+  // (mu = m, c = c_d); a particle on the adhesive wall: R^2 k_T and k_T.
+  {
+    const double c_d = 6 * std::acos(-1.0) * f.viscosity * p.radius;
+    const double c_r = std::acos(-1.0) * f.viscosity * std::pow(2 * p.radius, 3);
+    const auto spring_limit = [&](double k, double mu, double c) {
+      return k > 0 ? (c + std::sqrt(c * c + 4 * k * mu)) / k : inf;
+    };
+    const double kT_pair = 8 * d.pair.G_star * d.pair.a0, kT_wall = 8 * d.wall.G_star * d.wall.a0;
+    const double R2 = p.radius * p.radius;
+    const StepCandidate stiff_limits[] = {
+        {"sliding springs of a 12-bond particle on its spin", spring_limit(16 * R2 * kT_pair, d.inertia, c_r)},
+        {"sliding springs of a 12-bond particle on its translation", spring_limit(16 * kT_pair, d.mass, c_d)},
+        {"sliding spring (wall) on the spin", adhesive_wall ? spring_limit(R2 * kT_wall, d.inertia, c_r) : inf},
+        {"sliding spring (wall) on the translation", adhesive_wall ? spring_limit(kT_wall, d.mass, c_d) : inf},
+    };
+    d.dt_stable_stiff = smallest_step(stiff_limits, 4, &d.stiff_limit_by);
+  }
   const StepCandidate explicit_limits[] = {
       contact_limits[0],
       contact_limits[1],
@@ -196,6 +221,15 @@ void contact_rows(std::string& out, const ContactScales& c, const char* what) {
 }  // namespace
 
 std::string step_size_warning(const Scene& s, const DerivedScales& d) {
+  if (s.time.integrator == "implicit-stiff") {
+    if (!(s.time.dt > d.dt_stable_stiff)) return "";
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "warning: time.dt = %.3g s exceeds the implicit-stiff integrator's stability bound %.3g s (%s); "
+                  "contacts may jitter: reduce time.dt (coagflow check shows why)",
+                  s.time.dt, d.dt_stable_stiff, d.stiff_limit_by.c_str());
+    return buf;
+  }
   const bool implicit = s.time.integrator == "implicit";
   const double bound = implicit ? d.dt_bound_implicit : d.dt_bound_explicit;
   if (!(s.time.dt > bound)) return "";
@@ -266,6 +300,7 @@ std::string format_scales(const DerivedScales& d) {
   row(out, "stable step, explicit integrator", d.dt_stable_explicit, "s", "set by " + d.explicit_limit_by);
   row(out, "stable step, implicit integrator", d.dt_stable_implicit, "s", "set by " + d.implicit_limit_by);
   row(out, "stability bound, implicit integrator", d.dt_bound_implicit, "s", "T / pi of the same oscillation");
+  row(out, "stability bound, implicit-stiff", d.dt_stable_stiff, "s", "set by " + d.stiff_limit_by);
   row(out, "explicit step inside clusters", d.dt_explicit_cluster, "s", "2 / (6-bond lubrication rate)");
   row(out, "simulated end time", d.end_time, "s");
   row(out, "particle steps (estimate)", d.steps_estimate, "");

@@ -115,6 +115,8 @@ struct DerivedScales {
   double dt_stable_implicit = 0;          // s, the same for the implicit integrator (contacts only)
   std::string implicit_limit_by;
   double dt_bound_implicit = 0;           // s, T/pi of the same oscillation: beyond it the spring itself is unstable
+  double dt_stable_stiff = 0;             // s, the implicit-stiff integrator's stability bound (explicit tangential springs)
+  std::string stiff_limit_by;
   double dt_bound_explicit = 0;           // s, the explicit integrator's hard bound (damping limits, T/pi)
   std::string explicit_bound_by;
   double dt_explicit_cluster = 0;         // s, 2 / lubrication_rate_cluster (explicit, inside clusters)

@@ -47,7 +47,9 @@ Simulation::Simulation(const Scene& scene, RunOptions opt) : scene_(scene), opt_
   ip_ = make_interaction_params(scene_, L_, scene_.particles.radius);
   check_neighbour_reach(scene_, ip_);
   StepperOptions so;
-  so.integrator = scene_.time.integrator == "explicit" ? Integrator::Explicit : Integrator::Implicit;
+  so.integrator = scene_.time.integrator == "explicit"         ? Integrator::Explicit
+                  : scene_.time.integrator == "implicit-stiff" ? Integrator::ImplicitStiff
+                                                               : Integrator::Implicit;
   so.dt = scene_.time.dt;
   so.skin = scene_.time.skin * scene_.particles.radius;
   so.rebuild_every = scene_.time.rebuild_every;

@@ -102,8 +102,10 @@ void TimeStepper::set_external_force(VecView f) {
 
 StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_history, bool implicit, bool kick,
                                         StepStats& st, bool drift_next) {
+  // implicit-stiff: the links also carry dt times the stiff forces' restoring stiffness.
+  const Real stiff_dt = implicit && opt_.integrator == Integrator::ImplicitStiff ? opt_.dt : Real(0);
   const PairForceStats ps =
-      evaluate_pairs(make_pair_evaluator(P_, nl_, C_, ip_, dt_history, implicit, links_, pair_results_));
+      evaluate_pairs(make_pair_evaluator(P_, nl_, C_, ip_, dt_history, implicit, links_, pair_results_, stiff_dt));
   ForceAssembly fa;
   fa.x = P_.x; fa.v = P_.v; fa.om = P_.omega; fa.F = P_.force; fa.T = P_.torque;
   fa.ext = external_force_;
@@ -113,7 +115,7 @@ StepSummary TimeStepper::compute_forces(const FlowAtParticles& flow, Real dt_his
   fa.viscosity = ip_.viscosity;
   fa.flow = flow;
   fa.pairs = make_pair_gather(nl_, C_, ip_, links_, pair_results_);
-  fa.wall = make_wall_evaluator(P_, C_, ip_, dt_history, implicit, wall_lub_);
+  fa.wall = make_wall_evaluator(P_, C_, ip_, dt_history, implicit, wall_lub_, stiff_dt);
   // Without lubrication the bound is the drag's rate, fixed per particle:
   // checked once per refresh_inverse_masses, not in every step's kernel.
   const bool rate_guard = !implicit && seams_.explicit_rate_guard;
@@ -174,7 +176,7 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
   const Box box{ip_.box};
   StepSummary sum;
 
-  if (opt_.integrator == Integrator::Implicit) {
+  if (solves_implicitly(opt_.integrator)) {
     compute_forces(flow, dt, true, false, st);
     FlowAtParticles fl = flow;
     if (!seams_.drag) fl.prescribed = true, fl.shear_rate = 0;
@@ -211,7 +213,7 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
   }
   st.vector_blocks += sum.vector_blocks;
   // Implicit: the drift's positions decide the next step's rebuild.
-  if (opt_.integrator == Integrator::Implicit)
+  if (solves_implicitly(opt_.integrator))
     moved_ = !nl_.list_valid(math::sqrt(sum.max_nonaffine2), ip_.shear_rate, (step_ + 1 - build_step_) * dt);
   ++step_;
   if (sum.guard != kGuardOk || st.max_overlap_ratio > opt_.max_overlap)

@@ -3,7 +3,10 @@
 // and position update, with either
 //  - "implicit": drag, fluid torque and normal lubrication implicit (PCG on
 //    the resistance system), everything else explicit; semi-implicit Euler
-//    (v^{n+1} from forces at x^n, then x^{n+1} = x^n + dt v^{n+1}); or
+//    (v^{n+1} from forces at x^n, then x^{n+1} = x^n + dt v^{n+1});
+//  - "implicit-stiff": the same, with the stiff conservative forces (contact
+//    and wall normal stiffness, hydration, double layer) also linearised
+//    into the implicit solve, for steps of 1e-9 s and more; or
 //  - "explicit": velocity Verlet with every force explicit.
 // Also the stability guard, which every step checks for NaN/Inf, overlaps
 // beyond a bound, particles through a wall and runaway speeds.
@@ -23,7 +26,10 @@
 
 namespace coagflow {
 
-enum class Integrator { Implicit, Explicit };
+enum class Integrator { Implicit, ImplicitStiff, Explicit };
+
+// The integrators that solve the implicit system (all but velocity Verlet).
+inline bool solves_implicitly(Integrator i) { return i != Integrator::Explicit; }
 
 struct StepperOptions {
   Integrator integrator = Integrator::Implicit;

@@ -93,6 +93,11 @@ struct PairEvaluator {
   law::LubricationParams lub;
   bool lub_on = true, lub_t = false, implicit_lubrication = true;
   Real reach_gap = 0, dt_history = 0;
+  // The implicit-stiff integrator (docs/integrators.md): dt, so that each
+  // link also carries dt times the restoring normal stiffness of its pair's
+  // contact or double layer (F(x + dt v) ~ F(x) - k dt n n.(v_a - v_b));
+  // 0 otherwise (the links hold lubrication only).
+  Real stiff_dt = 0;
   int evaluator_count = 0;  // rows with a partner above (NeighborList::evaluators)
   ContactStore cs;
   LubricationLinks links;
@@ -202,8 +207,8 @@ struct PairEvaluator {
     int slot = record < 0 && a_has_contacts ? cs.find(a, b) : -1;
     const bool had_contact = record >= 0 || slot >= 0;
     const int kb = mirror(k);  // b's entry for a
-    // Without lubrication the links stay zero from their allocation: no store.
-    if (lub_on) links.coefficient(k) = links.coefficient(kb) = 0;
+    // Without lubrication or stiffness the links stay zero from their allocation: no store.
+    if (lub_on || stiff_dt > Real(0)) links.coefficient(k) = links.coefficient(kb) = 0;
     if (!had_contact && h > reach_gap) {
       out.state(k) = out.state(kb) = kPairNoForce;
       return;
@@ -271,6 +276,7 @@ struct PairEvaluator {
                        : law::pair_contact_load<false>(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old,
                                                        lt, pp, js, dt_history);
       store_contact(a, k, kb, slot, record, L);
+      add_stiffness(k, kb, n, L.normal_stiffness);
       return;
     }
 
@@ -278,7 +284,12 @@ struct PairEvaluator {
     Real Fn = 0;  // normal force on a, positive = repulsive (along -n)
     if (h < pp.dlvo_cutoff_gap) {
       if (pp.hamaker > 0) Fn += law::vdw_pp_force(math::max(h, pp.h0), Ra, Rb, pp.hamaker);
-      if (pp.double_layer_on) Fn += law::edl_force(math::max(h, Real(0)), law::reduced_radius(Ra, Rb), pp.double_layer);
+      if (pp.double_layer_on) {
+        const Real h_edl = math::max(h, Real(0)), Rstar = law::reduced_radius(Ra, Rb);
+        Fn += law::edl_force(h_edl, Rstar, pp.double_layer);
+        // The double layer's restoring stiffness; van der Waals softens and stays explicit.
+        if (stiff_dt > Real(0)) add_stiffness(k, kb, n, law::edl_stiffness(h_edl, Rstar, pp.double_layer));
+      }
     }
     if (lt.normal_in_force) {
       const Real wn = dot(law::contact_velocity_pair(va, vb, oma, omb, law::contact_arm(Ra, overlap),
@@ -295,6 +306,16 @@ struct PairEvaluator {
       store3(out.torque, k, Ra * cross(n, lt.tangential));
       store3(out.torque, kb, Rb * cross(n, lt.tangential));
     }
+  }
+
+  // The implicit-stiff integrator's share of the links of entries k and kb:
+  // dt times the restoring normal stiffness (>= 0, so the system stays SPD).
+  KOKKOS_FORCEINLINE_FUNCTION void add_stiffness(int k, int kb, const Vec3& n, Real stiffness) const {
+    if (!(stiff_dt > Real(0) && stiffness > Real(0))) return;
+    const Real c = links.coefficient(k) + stiff_dt * stiffness;
+    links.coefficient(k) = links.coefficient(kb) = c;
+    store3(links.normal, k, n);
+    store3(links.normal, kb, n);
   }
 
   // A contact's springs: its record (record >= 0) or a's slot.
@@ -342,16 +363,19 @@ struct PairPass;
 
 // Pass 1 set up for one evaluation (links and res must hold
 // nl.total_pairs() entries: LubricationLinks::ensure, PairResults::ensure).
+// stiff_dt > 0: the links also take dt times the contacts' and double
+// layers' stiffness (PairEvaluator::stiff_dt).
 inline PairEvaluator make_pair_evaluator(const Particles& P, const NeighborList& nl, const ContactStore& C,
                                          const InteractionParams& ip, Real dt_history, bool implicit_lubrication,
-                                         const LubricationLinks& links, const PairResults& res) {
+                                         const LubricationLinks& links, const PairResults& res,
+                                         Real stiff_dt = 0) {
   PairEvaluator e;
   e.x = P.x; e.v = P.v; e.om = P.omega; e.R = P.radius; e.mass = P.mass;
   e.offsets = nl.offsets; e.nbr = nl.neighbors; e.mirror = nl.mirror; e.evaluators = nl.evaluators; e.box = nl.box;
   e.evaluator_count = nl.evaluator_count();
   e.pp = ip.pair; e.lub = ip.lub; e.lub_on = ip.lubrication; e.lub_t = ip.lubrication_tangential;
   e.implicit_lubrication = implicit_lubrication;
-  e.reach_gap = ip.pair_reach_gap; e.dt_history = dt_history;
+  e.reach_gap = ip.pair_reach_gap; e.dt_history = dt_history; e.stiff_dt = stiff_dt;
   e.cs = C; e.links = links; e.out = res;
   // Records index the entries of the list they were loaded for; with
   // another list (tests, benchmarks) the slots hold every history.

@@ -47,6 +47,10 @@ struct WallEvaluator {
   // Beyond this gap from a wall no wall law acts (hydration, lubrication,
   // van der Waals or the JKR break distance): the particle is skipped.
   Real reach_gap = 0;
+  // The implicit-stiff integrator: dt, so that the wall links also carry dt
+  // times the restoring normal stiffness (hydration, the adhesive wall's
+  // contact); 0 otherwise (PairEvaluator::stiff_dt).
+  Real stiff_dt = 0;
   ContactStore cs;
   WallLubrication wl;
 
@@ -109,11 +113,16 @@ struct WallEvaluator {
       const Real H = H_up;
       const Vec3 n(0, 1, 0);
       const Vec3 vw(wp.wall_speed, 0, 0);
-      if (H < wp.hydration_cutoff_gap) Fi.y -= law::hydration_force(H, Ri, wp.hydration);
+      Real link = 0;  // the wall link: dt k (stiff) + c (lubrication)
+      if (H < wp.hydration_cutoff_gap) {
+        Fi.y -= law::hydration_force(H, Ri, wp.hydration);
+        if (stiff_dt > Real(0)) link = stiff_dt * law::hydration_stiffness(H, Ri, wp.hydration);
+      }
+      if (stiff_dt > Real(0)) wl.upper(i) = link;
       if (lub_on && H < lub.eps_out * Ri) {
         const Real c = law::lub_normal_wall_coefficient(H, Ri, lub);
         s.lubrication += c;
-        if (implicit_lubrication) wl.upper(i) = c;
+        if (implicit_lubrication) wl.upper(i) = link + c;
         else Fi.y -= c * (vi.y - vw.y);
         if (lub_t) {  // tangential slip of the translation (docs/physics.md §5), no rotation coupling
           const law::WallShearResult ws = law::lub_wall_shear(law::tangential_part(vi - vw, n), wi, n, Ri,
@@ -134,9 +143,13 @@ struct WallEvaluator {
       const Real wn = dot(w, n);
       const Vec3 wt = w - wn * n;
       Real Fn = 0;  // positive = repulsive (pushes the particle along -n = +y)
+      Real stiffness = 0;  // its restoring stiffness dFn/d(-H) (the implicit-stiff integrator)
       Vec3 Ft, M;
       if (!wp.lower_adhesive) {
-        if (H < wp.hydration_cutoff_gap) Fn += law::hydration_force(H, Ri, wp.hydration);
+        if (H < wp.hydration_cutoff_gap) {
+          Fn += law::hydration_force(H, Ri, wp.hydration);
+          stiffness = law::hydration_stiffness(H, Ri, wp.hydration);
+        }
       } else {
         // gamma_w = 0 makes the JKR scales zero (0/0 in the normalised
         // form): use Hertz then, with van der Waals kept on at h_min
@@ -159,6 +172,7 @@ struct WallEvaluator {
           const law::JkrContact ec = law::elastic_contact(overlap, jkr, js, Ri, wp.Estar);
           const Real ac = ec.radius, Fne = ec.force;
           Fn += Fne;
+          stiffness = jkr ? law::jkr_normal_stiffness(ec.root, js) : law::hertz_normal_stiffness(ac, wp.Estar);
           if (!jkr && wp.hamaker > 0) Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
           Real etaN = 0;
           if (pp.damping)
@@ -179,10 +193,12 @@ struct WallEvaluator {
           Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
         }
       }
+      const Real link = stiff_dt > Real(0) ? stiff_dt * stiffness : Real(0);
+      if (stiff_dt > Real(0)) wl.lower(i) = link;
       if (lub_on && H < lub.eps_out * Ri) {
         const Real c = law::lub_normal_wall_coefficient(H, Ri, lub);
         s.lubrication += c;
-        if (implicit_lubrication) wl.lower(i) = c;
+        if (implicit_lubrication) wl.lower(i) = link + c;
         else Fn += c * wn;
         if (lub_t) {
           const law::WallShearResult ws = law::lub_wall_shear(law::tangential_part(vi - vw, n), wi, n, Ri,
@@ -199,13 +215,14 @@ struct WallEvaluator {
 
 // wl must hold P.n entries (WallLubrication::ensure).
 inline WallEvaluator make_wall_evaluator(const Particles& P, const ContactStore& C, const InteractionParams& ip,
-                                         Real dt_history, bool implicit_lubrication, const WallLubrication& wl) {
+                                         Real dt_history, bool implicit_lubrication, const WallLubrication& wl,
+                                         Real stiff_dt = 0) {
   WallEvaluator e;
   e.x = P.x; e.v = P.v; e.om = P.omega; e.R = P.radius; e.mass = P.mass;
   e.wp = ip.wall; e.pp = ip.pair; e.lub = ip.lub;
   e.lub_on = ip.lubrication; e.lub_t = ip.lubrication_tangential; e.implicit_lubrication = implicit_lubrication;
   e.L = ip.box; e.dt_history = dt_history;
-  e.reach_gap = ip.wall_reach_gap;
+  e.reach_gap = ip.wall_reach_gap; e.stiff_dt = stiff_dt;
   e.cs = C; e.wl = wl;
   return e;
 }

@@ -178,6 +178,8 @@ void BM_FullStep(benchmark::State& state, Layout layout, Integrator integrator) 
 }
 BENCHMARK_CAPTURE(BM_FullStep, dilute_implicit, Layout::Dilute, Integrator::Implicit)->Apply(all_sizes);
 BENCHMARK_CAPTURE(BM_FullStep, cubic_implicit, Layout::Cubic, Integrator::Implicit)->Apply(all_sizes);
+BENCHMARK_CAPTURE(BM_FullStep, dilute_implicit_stiff, Layout::Dilute, Integrator::ImplicitStiff)->Apply(all_sizes);
+BENCHMARK_CAPTURE(BM_FullStep, cubic_implicit_stiff, Layout::Cubic, Integrator::ImplicitStiff)->Apply(all_sizes);
 BENCHMARK_CAPTURE(BM_FullStep, dilute_explicit, Layout::Dilute, Integrator::Explicit)->Apply(all_sizes);
 
 }  // namespace

@@ -105,6 +105,18 @@ run explicit_2e-11  "time.integrator=explicit, dt=2e-11 (short run)" \
 run one_way         "flow.coupling=one-way"          flow.coupling=one-way
 run fs50            "time.fluid_steps_per_shear_time=50"  time.fluid_steps_per_shear_time=50
 run fs200           "time.fluid_steps_per_shear_time=200" time.fluid_steps_per_shear_time=200
+# The implicit-stiff integrator (the stiff normal forces in the implicit
+# solve) with the fast preset's other knobs, at larger steps.
+STIFF="time.integrator=implicit-stiff particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
+for dt in 1e-9 2e-9 4e-9 1e-8; do
+  run "stiff_dt_$dt" "implicit-stiff + fast knobs, dt=$dt" $STIFF time.dt=$dt
+done
+run stiff_dt_2e-9_fs25 "implicit-stiff + fast knobs, dt=2e-9, 25 fluid steps per shear time" \
+    $STIFF time.dt=2e-9 time.fluid_steps_per_shear_time=25
+run stiff_dt_2e-9_fs10 "implicit-stiff + fast knobs, dt=2e-9, 10 fluid steps per shear time" \
+    $STIFF time.dt=2e-9 time.fluid_steps_per_shear_time=10
+run implicit_dt_1e-9 "implicit (stiff forces explicit) + fast knobs, dt=1e-9" \
+    particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50 time.dt=1e-9
 # The presets (examples/presets/): `base` is accurate's numerics on the study scene.
 FAST="time.dt=4e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
 FAST_ONE_WAY="flow.coupling=one-way time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-6"

@@ -1,5 +1,5 @@
-// stable_dt: the largest stable particle step of the explicit and the
-// implicit integrator, and the cost of a step, for several radii Rp and
+// stable_dt: the largest stable particle step of the explicit, the
+// implicit and the implicit-stiff integrator, and the cost of a step, for several radii Rp and
 // lubrication clamps eps_in (docs/integrators.md shows the table).
 //
 // Stress scene: a compact 13-particle FCC aggregate (36 JKR bonds at zero
@@ -219,8 +219,8 @@ int main(int argc, char** argv) {
   std::printf("# stable_dt: %d steps per trial, stress scene = 13-particle bonded aggregate on the adhesive wall,\n"
               "# pressed with %.1f F_C per particle, G = %.0e 1/s; %s, %d threads, Real = %s\n",
               steps, kPushOverFC, kShear, ExecSpace::name(), ExecSpace().concurrency(), kPrecisionName);
-  std::printf("%-8s %-7s | %-10s %-10s %-10s | %-10s %-10s | %-9s\n", "Rp_nm", "eps_in", "explicit", "expl_guard",
-              "implicit", "est_expl", "est_impl", "impl/expl");
+  std::printf("%-8s %-7s | %-10s %-10s %-10s %-10s | %-10s %-10s %-10s | %-9s\n", "Rp_nm", "eps_in", "explicit",
+              "expl_guard", "implicit", "stiff", "est_expl", "est_impl", "est_stiff", "impl/expl");
   const auto t_all = std::chrono::steady_clock::now();
   for (double R : parse_list(radii)) {
     for (double eps : parse_list(eps_list)) {
@@ -229,10 +229,11 @@ int main(int argc, char** argv) {
       const Limit ex = largest_stable(s, Integrator::Explicit, steps, false);
       const Limit eg = largest_stable(s, Integrator::Explicit, steps, true);
       const Limit im = largest_stable(s, Integrator::Implicit, steps, false);
+      const Limit st = largest_stable(s, Integrator::ImplicitStiff, steps, false);
       const DerivedScales est = derive_scales(s);
-      std::printf("%-8.0f %-7.3f | %-10s %-10s %-10s | %-10.2e %-10.2e | %-9.0f\n", R * 1e9, eps, fmt_dt(ex).c_str(),
-                  fmt_dt(eg).c_str(), fmt_dt(im).c_str(), est.dt_stable_explicit, est.dt_stable_implicit,
-                  im.dt / ex.dt);
+      std::printf("%-8.0f %-7.3f | %-10s %-10s %-10s %-10s | %-10.2e %-10.2e %-10.2e | %-9.0f\n", R * 1e9, eps,
+                  fmt_dt(ex).c_str(), fmt_dt(eg).c_str(), fmt_dt(im).c_str(), fmt_dt(st).c_str(),
+                  est.dt_stable_explicit, est.dt_stable_implicit, est.dt_stable_stiff, im.dt / ex.dt);
       std::fflush(stdout);
     }
   }

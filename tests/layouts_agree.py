@@ -31,6 +31,8 @@ RUNS = [
       "time.end_tGphi=0.05"]),
     ("implicit_one_way", 1, ['flow.coupling="one-way"', "time.end_tGphi=0.15"]),
     ("implicit_two_way", 1, ['flow.coupling="two-way"', "time.end_tGphi=0.05"]),
+    ("implicit_stiff_one_way", 1, ['flow.coupling="one-way"', 'time.integrator="implicit-stiff"', "time.dt=1e-9",
+                                   "time.end_tGphi=0.15"]),
 ]
 
 

@@ -74,7 +74,7 @@ struct TimeSection {
   double end_tGphi = 3.57;         // time.end_tGphi
   double end_time = 0.0;           // time.end_time, s; 0 = unset
   long long max_steps = 0;         // time.max_steps; 0 = unlimited
-  std::string integrator = "implicit";   // time.integrator: "implicit" (hydrodynamics implicit) or "explicit" (velocity Verlet)
+  std::string integrator = "implicit";   // time.integrator: "implicit" (hydrodynamics implicit), "implicit-stiff" (also the stiff contact and wall forces) or "explicit" (velocity Verlet)
   int implicit_iterations = 50;    // time.implicit_iterations, CG iteration cap of the implicit solve
   double implicit_tolerance = 1e-10;     // time.implicit_tolerance, relative residual
   double skin = 0.1;               // time.skin, neighbour skin in units of Rp

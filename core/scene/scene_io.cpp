@@ -95,7 +95,7 @@ const Key kKeys[] = {
     {"time", "end_tGphi", Kind::Real, COAGFLOW_FIELD(time, end_tGphi), "end at t G phi (0 = unset)"},
     {"time", "end_time", Kind::Real, COAGFLOW_FIELD(time, end_time), "end at t, s (0 = unset)"},
     {"time", "max_steps", Kind::Int64, COAGFLOW_FIELD(time, max_steps), "0 = unlimited"},
-    {"time", "integrator", Kind::Text, COAGFLOW_FIELD(time, integrator), "\"implicit\" or \"explicit\""},
+    {"time", "integrator", Kind::Text, COAGFLOW_FIELD(time, integrator), "\"implicit\", \"implicit-stiff\" or \"explicit\""},
     {"time", "implicit_iterations", Kind::Int, COAGFLOW_FIELD(time, implicit_iterations), "CG iteration cap"},
     {"time", "implicit_tolerance", Kind::Real, COAGFLOW_FIELD(time, implicit_tolerance), "relative residual"},
     {"time", "skin", Kind::Real, COAGFLOW_FIELD(time, skin), "neighbour skin / Rp"},
@@ -663,8 +663,8 @@ void validate(const Scene& s, const Context& ctx) {
     c.real(t.end_time > 0 || f.shear_rate > 0, "time.end_tGphi", t.end_tGphi,
            "cannot be reached with flow.shear_rate = 0 (t G phi stays 0): set time.end_time or time.max_steps");
   }
-  c.text(t.integrator == "implicit" || t.integrator == "explicit", "time.integrator", t.integrator,
-         "must be \"implicit\" or \"explicit\"");
+  c.text(t.integrator == "implicit" || t.integrator == "implicit-stiff" || t.integrator == "explicit",
+         "time.integrator", t.integrator, "must be \"implicit\", \"implicit-stiff\" or \"explicit\"");
   c.integer(t.implicit_iterations >= 1, "time.implicit_iterations", t.implicit_iterations, "must be >= 1");
   c.real(t.implicit_tolerance > 0 && t.implicit_tolerance < 1, "time.implicit_tolerance", t.implicit_tolerance,
          "must be in (0, 1)");

@@ -18,7 +18,7 @@ namespace coagflow {
 
 namespace detail {
 // A batch's law results, lane by lane (ContactBatch, RecordBatch: arrays
-// force, torque_a, torque_b and spring of [component][lane]).
+// force, torque_a, torque_b and spring of [component][lane], stiffness of [lane]).
 template <class Batch>
 KOKKOS_FORCEINLINE_FUNCTION void store_lane_load(Batch& B, int c, const law::PairContactLoad& L) {
   for (int q = 0; q < 3; ++q) {
@@ -29,6 +29,7 @@ KOKKOS_FORCEINLINE_FUNCTION void store_lane_load(Batch& B, int c, const law::Pai
     B.spring[3 + q][c] = L.springs.roll[q];
   }
   B.spring[6][c] = L.springs.twist;
+  B.stiffness[c] = L.normal_stiffness;
 }
 template <class Batch>
 law::PairContactLoad lane_load(const Batch& B, int c) {
@@ -39,6 +40,7 @@ law::PairContactLoad lane_load(const Batch& B, int c) {
   L.springs.slide = Vec3(B.spring[0][c], B.spring[1][c], B.spring[2][c]);
   L.springs.roll = Vec3(B.spring[3][c], B.spring[4][c], B.spring[5][c]);
   L.springs.twist = B.spring[6][c];
+  L.normal_stiffness = B.stiffness[c];
   return L;
 }
 }  // namespace detail
@@ -60,6 +62,7 @@ struct ContactBatch {
   Real lub_in_force[kCapacity], lub_c[kCapacity], lub_t[3][kCapacity];
   // The law's outputs.
   Real force[3][kCapacity], torque_a[3][kCapacity], torque_b[3][kCapacity];
+  Real stiffness[kCapacity];  // the normal stiffness (law::PairContactLoad::normal_stiffness)
 
   void add(int a_, int k_, int kb_, int slot_, int record_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_,
            Real ma_, Real mb_, const Vec3& va_, const Vec3& vb_, const Vec3& oma_, const Vec3& omb_,

@@ -30,8 +30,10 @@ struct BatchedContacts {
     const int lanes = batch.padded_count();
     COAGFLOW_SIMD_LOOP
     for (int c = 0; c < lanes; ++c) batch.solve(c, e.pp, e.dt_history);
-    for (int c = 0; c < batch.count; ++c)
+    for (int c = 0; c < batch.count; ++c) {
       e.store_contact(batch.a[c], batch.k[c], batch.kb[c], batch.slot[c], batch.record[c], batch.result(c));
+      e.add_stiffness(batch.k[c], batch.kb[c], Vec3(batch.nx[c], batch.ny[c], batch.nz[c]), batch.stiffness[c]);
+    }
     batch.count = 0;
   }
 };
@@ -98,6 +100,8 @@ struct RecordedContacts {
         store3(e.links.normal, k, n);
         store3(e.links.normal, kb, n);
       }
+      if (!e.lub_on && e.stiff_dt > Real(0)) e.links.coefficient(k) = e.links.coefficient(kb) = 0;
+      e.add_stiffness(k, kb, Vec3(batch.nx[c], batch.ny[c], batch.nz[c]), batch.stiffness[c]);
     }
     batch.count = 0;
   }

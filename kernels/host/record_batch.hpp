@@ -39,6 +39,7 @@ struct RecordBatch {
   // The law's results, and what the stores check.
   Real force[3][kCapacity], torque_a[3][kCapacity], torque_b[3][kCapacity];
   Real spring[kHistoryValues][kCapacity];
+  Real stiffness[kCapacity];  // the normal stiffness (law::PairContactLoad::normal_stiffness)
   Real overlap[kCapacity], overlap_ratio[kCapacity];  // overlap, and overlap / min(Ra, Rb)
   Real nx[kCapacity], ny[kCapacity], nz[kCapacity];    // the unit normal, for the lubrication links
 

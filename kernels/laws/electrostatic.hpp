@@ -28,6 +28,14 @@ KOKKOS_INLINE_FUNCTION Real edl_force(Real h, Real Rstar, DoubleLayerParams p) {
   return p.prefactor * Rstar * p.kappa / (Real(1) + math::exp(p.kappa * h));
 }
 
+// The restoring stiffness -dF/dh = kappa F e^{kappa h} / (1 + e^{kappa h}) >= 0
+// (the implicit-stiff integrator), written as kappa F (1 - F/F(-inf)).
+KOKKOS_INLINE_FUNCTION Real edl_stiffness(Real h, Real Rstar, DoubleLayerParams p) {
+  const Real f_max = p.prefactor * Rstar * p.kappa;
+  const Real F = edl_force(h, Rstar, p);
+  return f_max > Real(0) ? p.kappa * F * (Real(1) - F / f_max) : Real(0);
+}
+
 // ln(1 + e^{-x}) split by the sign of x so the exponential never overflows.
 KOKKOS_INLINE_FUNCTION Real edl_energy(Real h, Real Rstar, DoubleLayerParams p) {
   const Real x = p.kappa * h;

@@ -26,6 +26,14 @@ KOKKOS_INLINE_FUNCTION Real hydration_force(Real H, Real R, HydrationParams p) {
   return k0 * p.delta0 * math::exp(-H / p.delta0);
 }
 
+// The stiffness -dF/dH >= 0 (the implicit-stiff integrator): F / delta0 for
+// H >= 0, the constant k0 of the linear continuation below.
+KOKKOS_INLINE_FUNCTION Real hydration_stiffness(Real H, Real R, HydrationParams p) {
+  const Real k0 = Real(kPi) * R * p.F0;
+  if (H < Real(0)) return k0;
+  return k0 * math::exp(-H / p.delta0);
+}
+
 KOKKOS_INLINE_FUNCTION Real hydration_energy(Real H, Real R, HydrationParams p) {
   const Real k0 = Real(kPi) * R * p.F0;
   if (H < Real(0)) return k0 * (p.delta0 * p.delta0 - p.delta0 * H + Real(0.5) * H * H);

@@ -112,6 +112,22 @@ KOKKOS_INLINE_FUNCTION JkrContact jkr_contact(Real overlap, JkrScales s) {
   return jkr_contact_from_root(jkr_sqrt_x_of_d(overlap / s.deltaC), s);
 }
 
+// The restoring part of the normal stiffness dF/d(overlap) of a JKR contact
+// at root y (the implicit-stiff integrator, docs/integrators.md): from
+// F = F_C (4x^3 - 4x^{3/2}) and d = 6^{1/3} (2x^2 - (4/3) x^{1/2}), x = y^2,
+//   dF/ddelta = (F_C/deltaC) (12 y^5 - 6 y^2) / (6^{1/3} (4 y^3 - 2/3)).
+// Zero where the force softens (x < 2^{-2/3}: dF/ddelta < 0 between the
+// turning point of the force and the pull-off point), so the linearised
+// system stays positive definite. At zero load (y = 1) it is 0.991 F_C/deltaC.
+KOKKOS_FORCEINLINE_FUNCTION Real jkr_normal_stiffness(Real y, JkrScales s) {
+  const Real y2 = y * y, y3 = y2 * y;
+  const Real num = Real(12) * y3 * y2 - Real(6) * y2;  // > 0 iff y^3 > 1/2
+  // The denominator vanishes at the pull-off point y^3 = 1/6, below the
+  // softening range: there the numerator is negative and the select gives 0.
+  const Real den = Real(kCbrt6) * math::max(Real(4) * y3 - Real(2.0 / 3.0), Real(1e-30));
+  return num > Real(0) ? (s.FC / s.deltaC) * num / den : Real(0);
+}
+
 // Johnson's total energy (elastic minus work of adhesion) along the JKR
 // equilibrium curve, as the integral of F d(overlap) in x:
 // U = F_C deltaC 6^{1/3} [(16/5) x^5 - (16/3) x^{7/2} + (4/3) x^2].
@@ -134,6 +150,10 @@ KOKKOS_INLINE_FUNCTION Real hertz_contact_radius(Real overlap, Real Rstar) {
 // F = (4/3) E* sqrt(R*) delta^{3/2}, 0 for delta <= 0.
 KOKKOS_INLINE_FUNCTION Real hertz_force(Real overlap, Real Rstar, Real Estar) {
   return Real(4.0 / 3.0) * Estar * hertz_contact_radius(overlap, Rstar) * math::max(overlap, Real(0));
+}
+// dF/d(overlap) = 2 E* a (a = sqrt(R* delta)), the restoring stiffness of a Hertz contact.
+KOKKOS_INLINE_FUNCTION Real hertz_normal_stiffness(Real contact_radius, Real Estar) {
+  return Real(2) * Estar * contact_radius;
 }
 // U = (8/15) E* sqrt(R*) delta^{5/2}.
 KOKKOS_INLINE_FUNCTION Real hertz_energy(Real overlap, Real Rstar, Real Estar) {

@@ -34,6 +34,9 @@ struct PairContactLoad {
   Vec3 torque_a;  // torque on a
   Vec3 torque_b;  // torque on b
   PairSprings springs;
+  // The restoring part of dF_n/d(overlap) (>= 0), for the implicit-stiff
+  // integrator's links (docs/integrators.md); the force itself is as above.
+  Real normal_stiffness;
 };
 
 // Lever arm of a contact force on a sphere of radius R: the contact point
@@ -99,6 +102,7 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Rea
   out.torque_a = arm_a * cross(n, Ft) + Ra * cross(n, lub.tangential) + Ma;
   out.torque_b = arm_b * cross(n, Ft) + Rb * cross(n, lub.tangential) - Ma;
   out.springs = springs;
+  out.normal_stiffness = adhesive ? jkr_normal_stiffness(ec.root, js) : hertz_normal_stiffness(ec.radius, pp.Estar);
   return out;
 }
 

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# The speed–accuracy front at paper scale (issue 23, scene b): N = 5000,
+# phi = 0.09, Rp = 125 nm, gamma = 0.1 mJ/m^2, psi = 0, G = 1e5 s^-1, two-way
+# coupled fluid, repulsive walls, to t G phi = END (default 1).
+#   perf/paper_front.sh [OUTDIR]           (default runs/paper_front)
+# Env: COAGFLOW (binary, default build/openmp/coagflow), END,
+#      ONLY (space-separated run names; default: all, in the order below),
+#      THREADS (OpenMP threads a run, default 1).
+# Resumable: a run with a summary.json is kept; one with a checkpoint.h5 but
+# no summary is resumed (`coagflow resume`) and its CPU time summed over the
+# parts (cpu_parts). Cost is CPU time (user + sys), so runs sharing the
+# machine do not distort it. Then perf/speed_accuracy.py writes table.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=${COAGFLOW:-build/openmp/coagflow}
+OUT=${1:-runs/paper_front}
+END=${END:-1.0}
+export OMP_NUM_THREADS=${THREADS:-1} OMP_WAIT_POLICY=passive OMP_PROC_BIND=false
+mkdir -p "$OUT"
+SCENE="$OUT/paper_scene.toml"
+cat > "$SCENE" <<TOML
+# Paper-scale scene with the accurate preset's numerics (examples/presets/accurate.toml).
+[scene]
+n_particles = 5000
+volume_fraction = 0.09
+seed = 1
+[particles]
+radius = 125e-9
+surface_energy = 1e-4
+surface_potential = 0.0
+dlvo_cutoff = 1e-6
+[walls]
+lower = "repulsive"
+[flow]
+shear_rate = 1e5
+coupling = "two-way"
+[lubrication]
+enabled = true
+[time]
+dt = 1e-10
+integrator = "implicit"
+implicit_tolerance = 1e-10
+fluid_steps_per_shear_time = 100
+end_tGphi = $END
+[output]
+interval_tGphi = 0.01
+snapshot_interval_tGphi = 100
+checkpoint_interval_s = 120
+progress = false
+TOML
+
+# run NAME KNOB-DESCRIPTION --set ...: one run (kept if finished, resumed if
+# interrupted); its knob description and CPU time stay in its folder.
+run() {
+  local name=$1 knob=$2; shift 2
+  if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then return 0; fi
+  local sets=() s
+  for s in "$@"; do sets+=(--set "$s"); done
+  local dir="$OUT/$name"
+  if [ -f "$dir/summary.json" ] && [ -f "$dir/cpu_s" ]; then
+    echo "== $name (kept)"
+    return 0
+  fi
+  if [ -f "$dir/checkpoint.h5" ]; then
+    echo "== $name (resumed): $*"
+    /usr/bin/time -f "%U %S" -o "$dir.time" "$BIN" resume "$dir" > "$dir.log" 2>&1 || true
+  else
+    echo "== $name: $*"
+    "$BIN" check "$SCENE" "${sets[@]}" > /dev/null
+    mkdir -p "$dir.parts"; rm -f "$dir.parts/cpu"
+    /usr/bin/time -f "%U %S" -o "$dir.time" \
+      "$BIN" run "$SCENE" -o "$dir" --force "${sets[@]}" > "$dir.log" 2>&1 || true
+  fi
+  awk '{print $1+$2}' "$dir.time" >> "$dir.parts/cpu"
+  [ -f "$dir/summary.json" ] || { echo "   $name did not finish (see $dir.log)"; return 0; }
+  awk '{s+=$1} END {print s}' "$dir.parts/cpu" > "$dir/cpu_s"
+  printf '%s\t%s\n' "$knob" "$*" > "$dir/knob"
+}
+
+# `accurate` with two seeds: the reference and the seed-to-seed spread.
+run ref        "accurate (dt 1e-10)"
+run ref_seed2  "accurate, seed 2"        scene.seed=2
+# The front: the former fast preset, and larger steps with the implicit-stiff integrator.
+run old_fast   "fast preset (implicit, dt 4e-10)" \
+               time.dt=4e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50
+STIFF="time.integrator=implicit-stiff particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
+for dt in 1e-9 2e-9 4e-9; do
+  run "stiff_dt_$dt" "implicit-stiff + fast knobs, dt $dt" $STIFF time.dt=$dt
+done
+run stiff_dt_2e-9_fs10 "implicit-stiff + fast knobs, dt 2e-9, 10 fluid steps per shear time" \
+    $STIFF time.dt=2e-9 time.fluid_steps_per_shear_time=10
+
+# The table (perf/speed_accuracy.py): errors against `ref` (= accurate, also
+# named `base` for the cost ratios), the spread from `ref_seed2`.
+[ -f "$OUT/ref/summary.json" ] && [ -f "$OUT/ref_seed2/summary.json" ] || { echo "references not finished"; exit 0; }
+ln -sfn ref "$OUT/base"
+: > "$OUT/runs.tsv"
+for name in ref ref_seed2 base old_fast stiff_dt_1e-9 stiff_dt_2e-9 stiff_dt_4e-9 stiff_dt_2e-9_fs10; do
+  src=$name; [ "$name" = base ] && src=ref
+  [ -f "$OUT/$src/cpu_s" ] || continue
+  IFS=$'\t' read -r knob sets < "$OUT/$src/knob"
+  printf '%s\t%s\t%s\t%s\n' "$name" "$knob" "$(cat "$OUT/$src/cpu_s")" "$sets" >> "$OUT/runs.tsv"
+done
+/usr/bin/python3 perf/speed_accuracy.py "$OUT"
