@@ -101,4 +101,4 @@ for name in ref ref_seed2 base old_fast stiff_dt_1e-9 stiff_dt_2e-9 stiff_dt_4e-
   IFS=$'\t' read -r knob sets < "$OUT/$src/knob"
   printf '%s\t%s\t%s\t%s\n' "$name" "$knob" "$(cat "$OUT/$src/cpu_s")" "$sets" >> "$OUT/runs.tsv"
 done
-/usr/bin/python3 perf/speed_accuracy.py "$OUT"
+SCENE_TITLE="φ=0.09, G=1e5, γ=1e-4, two-way" /usr/bin/python3 perf/speed_accuracy.py "$OUT"

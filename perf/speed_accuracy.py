@@ -157,7 +157,9 @@ try:
     ax.set_xscale("log"); ax.set_yscale("log")
     ax.set_xlabel("CPU s per simulated µs (1 OpenMP thread)")
     ax.set_ylabel("max rel. error: steady ⟨R_g⟩, steady n_p, t_c(N/100)")
-    ax.set_title("coagflow speed–accuracy, N=300, φ=0.09, G=1e6, γ=1e-4, two-way")
+    ref_scene = load("ref")["s"]
+    ax.set_title(f"coagflow speed–accuracy, N={ref_scene['n_particles']}, "
+                 f"{os.environ.get('SCENE_TITLE', 'φ=0.09, G=1e6, γ=1e-4, two-way')}")
     ax.legend(fontsize=8)
     fig.tight_layout(); fig.savefig(os.path.join(out, "pareto.png"), dpi=120)
 except ImportError as exc:
