@@ -6,7 +6,8 @@
 //    (v^{n+1} from forces at x^n, then x^{n+1} = x^n + dt v^{n+1});
 //  - "implicit-stiff": the same, with the stiff conservative forces (contact
 //    and wall normal stiffness, hydration, double layer) also linearised
-//    into the implicit solve, for steps of 1e-9 s and more; or
+//    into the implicit solve, so that they no longer limit the step (the
+//    explicit sliding springs then do: docs/integrators.md); or
 //  - "explicit": velocity Verlet with every force explicit.
 // Also the stability guard, which every step checks for NaN/Inf, overlaps
 // beyond a bound, particles through a wall and runaway speeds.
