@@ -113,16 +113,15 @@ struct WallEvaluator {
       const Real H = H_up;
       const Vec3 n(0, 1, 0);
       const Vec3 vw(wp.wall_speed, 0, 0);
-      Real link = 0;  // the wall link: dt k (stiff) + c (lubrication)
+      Real link = 0;  // the wall link of the implicit solve: dt k (implicit-stiff) + c (lubrication)
       if (H < wp.hydration_cutoff_gap) {
         Fi.y -= law::hydration_force(H, Ri, wp.hydration);
         if (stiff_dt > Real(0)) link = stiff_dt * law::hydration_stiffness(H, Ri, wp.hydration);
       }
-      if (stiff_dt > Real(0)) wl.upper(i) = link;
       if (lub_on && H < lub.eps_out * Ri) {
         const Real c = law::lub_normal_wall_coefficient(H, Ri, lub);
         s.lubrication += c;
-        if (implicit_lubrication) wl.upper(i) = link + c;
+        if (implicit_lubrication) link += c;
         else Fi.y -= c * (vi.y - vw.y);
         if (lub_t) {  // tangential slip of the translation (docs/physics.md §5), no rotation coupling
           const law::WallShearResult ws = law::lub_wall_shear(law::tangential_part(vi - vw, n), wi, n, Ri,
@@ -132,6 +131,7 @@ struct WallEvaluator {
           s.upper_force_x += ws.force.x;
         }
       }
+      if (implicit_lubrication) wl.upper(i) = link;
     }
 
     // ---- lower wall, y = 0, n = -y, at rest ----
@@ -193,12 +193,11 @@ struct WallEvaluator {
           Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
         }
       }
-      const Real link = stiff_dt > Real(0) ? stiff_dt * stiffness : Real(0);
-      if (stiff_dt > Real(0)) wl.lower(i) = link;
+      Real link = stiff_dt > Real(0) ? stiff_dt * stiffness : Real(0);  // as for the upper wall
       if (lub_on && H < lub.eps_out * Ri) {
         const Real c = law::lub_normal_wall_coefficient(H, Ri, lub);
         s.lubrication += c;
-        if (implicit_lubrication) wl.lower(i) = link + c;
+        if (implicit_lubrication) link += c;
         else Fn += c * wn;
         if (lub_t) {
           const law::WallShearResult ws = law::lub_wall_shear(law::tangential_part(vi - vw, n), wi, n, Ri,
@@ -207,6 +206,7 @@ struct WallEvaluator {
           Ti += ws.torque;
         }
       }
+      if (implicit_lubrication) wl.lower(i) = link;
       Fi += (-Fn) * n + Ft;
       Ti += Ri * cross(n, Ft) + M;
     }

@@ -25,21 +25,10 @@
 using namespace coagflow;
 using coagflow::testing::make_system;
 using coagflow::testing::TestSystem;
+using coagflow::testing::extreme_scene;
+using coagflow::testing::fcc13;
 
 namespace {
-
-// The extremes named in the issue: Rp = 50 nm, gamma = 1 mJ/m^2 (strongly
-// adhesive), psi = 100 mV, phi = 0.3, G = 1e6 s^-1.
-Scene extreme_scene() {
-  Scene s;
-  s.particles.radius = 50e-9;
-  s.particles.surface_energy = 1e-3;
-  s.particles.surface_potential = 0.1;
-  s.scene.volume_fraction = 0.3;
-  s.flow.shear_rate = 1e6;
-  s.walls.surface_energy = 1e-3;
-  return s;
-}
 
 StepperOptions options(Integrator integ, double dt) {
   StepperOptions o;
@@ -61,19 +50,6 @@ VecView host_to_view(int n, const std::vector<double>& f) {
 double zero_load_overlap(const Scene& s, double Rstar, double gamma, double E_other, double nu_other) {
   const double Es = law::effective_young(s.particles.young_modulus, s.particles.poisson_ratio, E_other, nu_other);
   return 2.0 / 3.0 * law::kCbrt6 * law::jkr_scales(gamma, Rstar, Es).deltaC;
-}
-
-// Centre and the 12 nearest neighbours of an FCC lattice (a cuboctahedron):
-// 36 bonds at centre distance d, 12 to the centre and 24 in the shell.
-std::vector<double> fcc13(double cx, double cy, double cz, double d) {
-  const double a = d / std::sqrt(2.0);
-  std::vector<double> x = {cx, cy, cz};
-  for (int s1 : {-1, 1})
-    for (int s2 : {-1, 1}) {
-      const double p[3][3] = {{s1 * a, s2 * a, 0}, {s1 * a, 0, s2 * a}, {0, s1 * a, s2 * a}};
-      for (const auto& q : p) x.insert(x.end(), {cx + q[0], cy + q[1], cz + q[2]});
-    }
-  return x;
 }
 
 // Fluid velocity (G y, 0, 0) at each particle, so they start moving with the flow.
@@ -236,17 +212,9 @@ TEST(ImplicitStability, DenseAdhesiveChargedSuspensionInFastShear) {
   // psi = 100 mV, G = 1e6 s^-1, adhesive lower wall (gamma_w = 1 mJ/m^2),
   // random placement with the minimum gap 0.05 Rp (every neighbour is in the
   // lubrication window).
-  Scene sc = extreme_scene();
-  sc.walls.lower = "adhesive";
-  const int n = 100;
-  const double R = sc.particles.radius;
-  const double L = std::cbrt(n * 4.0 / 3.0 * kPi * R * R * R / sc.scene.volume_fraction);
-  PlacementRequest req;
-  req.n = n, req.L = L, req.radius = R, req.min_gap = sc.scene.min_gap * R, req.seed = 3;
-  const HostConfiguration conf = random_placement(req);
-  StepperOptions o = options(Integrator::Implicit, 1e-10);
-  o.speed_limit = 100 * sc.flow.shear_rate * L;  // as the driver sets it
-  auto sys = make_system(sc, conf.x, flow_velocities(conf.x, sc.flow.shear_rate), {}, {}, L, o);
+  const Scene sc = extreme_scene();
+  double L = 0;
+  auto sys = coagflow::testing::dense_extreme_suspension(options(Integrator::Implicit, 1e-10), &L);
   RunRecord r;
   ASSERT_NO_THROW(r = run_recorded(*sys, 600));  // 6e4 particle steps
   EXPECT_TRUE(r.finite);

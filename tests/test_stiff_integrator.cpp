@@ -12,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#include "core/placement.hpp"
 #include "core/derived.hpp"
 #include "kernels/contact_seeding.hpp"
 #include "kernels/laws/hydration.hpp"
@@ -195,13 +194,7 @@ TEST(StiffIntegrator, BondedClusterSettlesWithoutGainingEnergyBelowTheSlidingSpr
   const law::JkrScales js = pair_scales(sc);
   const double d_eq = 2.0 / 3.0 * law::kCbrt6 * js.deltaC;
   const double d = 2 * R - 2 * d_eq;  // centre distance: twice the zero-load overlap
-  const double a = d / std::sqrt(2.0), c = L / 2;
-  std::vector<double> x = {c, c, c};
-  for (int s1 : {-1, 1})
-    for (int s2 : {-1, 1}) {
-      const double p[3][3] = {{s1 * a, s2 * a, 0}, {s1 * a, 0, s2 * a}, {0, s1 * a, s2 * a}};
-      for (const auto& q : p) x.insert(x.end(), {c + q[0], c + q[1], c + q[2]});
-    }
+  const std::vector<double> x = coagflow::testing::fcc13(L / 2, L / 2, L / 2, d);
   auto sys = make_system(sc, x, {}, {}, {}, L, stiff(dt));
   ASSERT_EQ(seed_contacts(sys->P, sys->stepper->neighbors(), sys->C, sys->ip), 36);
   const double E0 = cluster_energy(*sys, js);
@@ -227,25 +220,12 @@ TEST(StiffIntegrator, ExtremeSceneRunsStablyOrStopsWithAdvice) {
   // phi = 0.3, Rp = 50 nm, gamma = 1 mJ/m^2, psi = 100 mV, G = 1e6 s^-1,
   // adhesive lower wall, at the large step: either the state stays finite and
   // bounded, or the guard stops the run saying what to change.
-  Scene sc;
-  sc.particles.radius = 50e-9;
-  sc.particles.surface_energy = 1e-3;
-  sc.particles.surface_potential = 0.1;
-  sc.scene.volume_fraction = 0.3;
-  sc.flow.shear_rate = 1e6;
-  sc.walls.lower = "adhesive";
-  sc.walls.surface_energy = 1e-3;
-  const int n = 100;
+  const Scene sc = coagflow::testing::extreme_scene();
   const double R = sc.particles.radius;
-  const double L = std::cbrt(n * 4.0 / 3.0 * kPi * R * R * R / sc.scene.volume_fraction);
-  PlacementRequest req;
-  req.n = n, req.L = L, req.radius = R, req.min_gap = sc.scene.min_gap * R, req.seed = 3;
-  const HostConfiguration conf = random_placement(req);
-  std::vector<double> v(conf.x.size(), 0.0);
-  for (int i = 0; i < n; ++i) v[3 * i] = sc.flow.shear_rate * conf.x[3 * i + 1];
-  StepperOptions o = stiff(kLargeStep);
-  o.speed_limit = 100 * sc.flow.shear_rate * L;  // as the driver sets it
-  auto sys = make_system(sc, conf.x, v, {}, {}, L, o);
+  double L = 0;
+  const StepperOptions o = stiff(kLargeStep);
+  auto sys = coagflow::testing::dense_extreme_suspension(o, &L);
+  const int n = sys->P.n;
   const long long steps = static_cast<long long>(std::ceil(2.0 / sc.flow.shear_rate / o.dt));  // G t = 2
   try {
     double max_speed = 0;

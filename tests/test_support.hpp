@@ -177,4 +177,51 @@ inline std::unique_ptr<TestSystem> sheared_adhesive_suspension(Integrator integ,
   return make_system(sc, conf.x, v, {}, conf.radius, L, {o, seams});
 }
 
+// The extremes of the parameter space the stability tests take (docs/physics.md
+// §8): Rp = 50 nm, gamma = 1 mJ/m^2 (strongly adhesive), psi = 100 mV,
+// phi = 0.3, G = 1e6 s^-1.
+inline Scene extreme_scene() {
+  Scene s;
+  s.particles.radius = 50e-9;
+  s.particles.surface_energy = 1e-3;
+  s.particles.surface_potential = 0.1;
+  s.scene.volume_fraction = 0.3;
+  s.flow.shear_rate = 1e6;
+  s.walls.surface_energy = 1e-3;
+  return s;
+}
+
+// All the extremes at once: 100 spheres of extreme_scene() placed at random
+// (minimum gap 0.05 Rp: every neighbour in the lubrication window), moving
+// with the shear, above the adhesive lower wall (gamma_w = 1 mJ/m^2), with
+// the driver's speed limit. L: the box edge.
+inline std::unique_ptr<TestSystem> dense_extreme_suspension(StepperOptions o, double* L_out = nullptr) {
+  Scene sc = extreme_scene();
+  sc.walls.lower = "adhesive";
+  const int n = 100;
+  const double R = sc.particles.radius;
+  const double L = std::cbrt(n * 4.0 / 3.0 * kPi * R * R * R / sc.scene.volume_fraction);
+  PlacementRequest req;
+  req.n = n, req.L = L, req.radius = R, req.min_gap = sc.scene.min_gap * R, req.seed = 3;
+  const HostConfiguration conf = random_placement(req);
+  std::vector<double> v(conf.x.size(), 0.0);
+  for (int i = 0; i < n; ++i) v[3 * i] = sc.flow.shear_rate * conf.x[3 * i + 1];
+  o.speed_limit = 100 * sc.flow.shear_rate * L;  // as the driver sets it
+  if (L_out) *L_out = L;
+  return make_system(sc, conf.x, v, {}, {}, L, o);
+}
+
+// Centre and the 12 nearest neighbours of an FCC lattice (a cuboctahedron):
+// 36 bonds at centre distance d, 12 to the centre and 24 in the shell.
+inline std::vector<double> fcc13(double cx, double cy, double cz, double d) {
+  const double a = d / std::sqrt(2.0);
+  std::vector<double> x = {cx, cy, cz};
+  for (int s1 : {-1, 1})
+    for (int s2 : {-1, 1}) {
+      const double p[3][3] = {{s1 * a, s2 * a, 0}, {s1 * a, 0, s2 * a}, {0, s1 * a, s2 * a}};
+      for (const auto& q : p) x.insert(x.end(), {cx + q[0], cy + q[1], cz + q[2]});
+    }
+  return x;
+}
+
 }  // namespace coagflow::testing

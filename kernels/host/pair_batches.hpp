@@ -94,14 +94,14 @@ struct RecordedContacts {
       if (batch.overlap_ratio[c] > ov_max) ov_max = batch.overlap_ratio[c];
       e.out.state(k) = e.out.state(kb) = kPairContact;
       e.store_contact(a, k, kb, -1, batch.record[c], batch.result(c));
-      if (e.lub_on) {
+      // The links as PairEvaluator::evaluate sets them (lub_c is 0 without lubrication).
+      const Vec3 n(batch.nx[c], batch.ny[c], batch.nz[c]);
+      if (e.lub_on || e.stiff_dt > Real(0)) {
         e.links.coefficient(k) = e.links.coefficient(kb) = batch.lub_c[c];
-        const Vec3 n(batch.nx[c], batch.ny[c], batch.nz[c]);
         store3(e.links.normal, k, n);
         store3(e.links.normal, kb, n);
       }
-      if (!e.lub_on && e.stiff_dt > Real(0)) e.links.coefficient(k) = e.links.coefficient(kb) = 0;
-      e.add_stiffness(k, kb, Vec3(batch.nx[c], batch.ny[c], batch.nz[c]), batch.stiffness[c]);
+      e.add_stiffness(k, kb, n, batch.stiffness[c]);
     }
     batch.count = 0;
   }
