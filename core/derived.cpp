@@ -128,30 +128,30 @@ DerivedScales derive_scales(const Scene& s) {
   // Verlet / the implicit integrator's contact forces) is unstable only
   // beyond omega dt = 2, dt = T/pi. The `fast` preset runs between the two.
   d.dt_bound_implicit = d.dt_stable_implicit * 10 / std::acos(-1.0);
-  // implicit-stiff: the normal forces are in the implicit solve; the
-  // sliding springs k_T = 8 G* a0 stay explicit against the implicit drag.
-  // Semi-implicit Euler keeps a spring k on a coordinate of inertia mu,
-  // damped implicitly by c, stable while k dt^2 < 4 mu + 2 c dt
-  // (docs/integrators.md). The stiffest case is a particle inside a compact
-  // cluster, 12 bonds: their springs act on its spin with sum over bonds of
-  // a^2 k_T (1 - n n^T) = 8 R^2 k_T, twice that when its neighbours turn
-  // the other way (mu = I, c = c_r), and on its translation with 16 k_T
-  // (mu = m, c = c_d); a particle on the adhesive wall: R^2 k_T and k_T.
+  // implicit-stiff: the normal forces, the normal damping and the sliding,
+  // twisting and rolling springs and dashpots of the sticking contacts are
+  // in the implicit solve (docs/integrators.md); what stays explicit and
+  // velocity-linear is the tangential lubrication, when it is on. An
+  // explicit damper eta on a coordinate of inertia mu, damped implicitly by
+  // c, is stable while (eta - c) dt < 2 mu. The stiffest case is the spin of a particle with 12 bonds at
+  // the clamp whose neighbours turn the same way: 2 sum R^2 c_t P_t =
+  // 16 R^2 c_t, c_t = pi eta R ln(eps_out/eps_in) (equal spheres), against
+  // c_r. Without tangential lubrication nothing in the contact laws bounds
+  // the step: accuracy does (perf/RESULTS.md §4.4, §4.5).
   {
-    const double c_d = 6 * std::acos(-1.0) * f.viscosity * p.radius;
     const double c_r = std::acos(-1.0) * f.viscosity * std::pow(2 * p.radius, 3);
-    const auto spring_limit = [&](double k, double mu, double c) {
-      return k > 0 ? (c + std::sqrt(c * c + 4 * k * mu)) / k : inf;
-    };
-    const double kT_pair = 8 * d.pair.G_star * d.pair.a0, kT_wall = 8 * d.wall.G_star * d.wall.a0;
-    const double R2 = p.radius * p.radius;
+    double limit = inf;
+    if (lub.enabled && lub.tangential && lub.eps_out > lub.eps_in) {
+      const double c_t = std::acos(-1.0) * f.viscosity * p.radius * std::log(lub.eps_out / lub.eps_in);
+      const double eta = 16 * p.radius * p.radius * c_t;
+      if (eta > c_r) limit = 2 * d.inertia / (eta - c_r);
+    }
     const StepCandidate stiff_limits[] = {
-        {"sliding springs of a 12-bond particle on its spin", spring_limit(16 * R2 * kT_pair, d.inertia, c_r)},
-        {"sliding springs of a 12-bond particle on its translation", spring_limit(16 * kT_pair, d.mass, c_d)},
-        {"sliding spring (wall) on the spin", adhesive_wall ? spring_limit(R2 * kT_wall, d.inertia, c_r) : inf},
-        {"sliding spring (wall) on the translation", adhesive_wall ? spring_limit(kT_wall, d.mass, c_d) : inf},
+        {"tangential lubrication of a 12-bond particle on its spin (explicit)", limit},
     };
-    d.dt_stable_stiff = smallest_step(stiff_limits, 4, &d.stiff_limit_by);
+    d.dt_stable_stiff = smallest_step(stiff_limits, 1, &d.stiff_limit_by);
+    if (d.stiff_limit_by.empty())
+      d.stiff_limit_by = "nothing: every contact spring and damper is in the solve; accuracy sets the step";
   }
   const StepCandidate explicit_limits[] = {
       contact_limits[0],

@@ -30,7 +30,7 @@ TimeStepper::TimeStepper(Particles& P, ContactStore& C, const InteractionParams&
   nl_.build(P_);
   if (seams_.contact_records) load_contact_records(C_, nl_.offsets, nl_.neighbors);
   ensure_buffers();
-  wall_lub_.ensure(P.n);
+  wall_lub_.ensure(P.n, opt.integrator == Integrator::ImplicitStiff);
   refresh_inverse_masses();
 }
 
@@ -64,7 +64,7 @@ void TimeStepper::refresh_inverse_masses() {
 
 void TimeStepper::ensure_buffers() {
   const int entries = nl_.total_pairs();
-  links_.ensure(entries);
+  links_.ensure(entries, opt_.integrator == Integrator::ImplicitStiff);
   pair_results_.ensure(entries);
 }
 
@@ -181,8 +181,13 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     FlowAtParticles fl = flow;
     if (!seams_.drag) fl.prescribed = true, fl.shear_rate = 0;
     const Real visc = seams_.drag ? ip_.viscosity : Real(0);
-    const ImplicitSolveResult r = implicit_.solve(P_, nl_, links_, wall_lub_, visc, fl, dt, opt_.implicit_tolerance,
-                                                  opt_.implicit_iterations);
+    // implicit-stiff: the sliding links couple translation and rotation.
+    const ImplicitSolveResult r =
+        opt_.integrator == Integrator::ImplicitStiff
+            ? implicit_.solve_coupled(P_, nl_, links_, wall_lub_, C_.wall_contact, visc, fl, dt,
+                                      opt_.implicit_tolerance, opt_.implicit_iterations)
+            : implicit_.solve(P_, nl_, links_, wall_lub_, visc, fl, dt, opt_.implicit_tolerance,
+                              opt_.implicit_iterations);
     st.cg_iterations = r.iterations;
     st.cg_relative_residual = r.relative_residual;
     // The solver raises its tolerance to 16 machine epsilons (1.9e-6 in

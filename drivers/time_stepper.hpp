@@ -6,8 +6,10 @@
 //    (v^{n+1} from forces at x^n, then x^{n+1} = x^n + dt v^{n+1});
 //  - "implicit-stiff": the same, with the stiff conservative forces (contact
 //    and wall normal stiffness, hydration, double layer) also linearised
-//    into the implicit solve, so that they no longer limit the step (the
-//    explicit sliding springs then do: docs/integrators.md); or
+//    into the implicit solve and the contacts' damping and sliding,
+//    twisting and rolling springs taken at the new velocities, which
+//    couples translation and rotation (a 2n-row system), so that no contact
+//    spring limits the step (docs/integrators.md); or
 //  - "explicit": velocity Verlet with every force explicit.
 // Also the stability guard, which every step checks for NaN/Inf, overlaps
 // beyond a bound, particles through a wall and runaway speeds.

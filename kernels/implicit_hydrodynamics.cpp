@@ -38,6 +38,52 @@ ResistanceOperator ImplicitHydrodynamics::make_operator(const Particles& P, cons
   return A;
 }
 
+ResistanceOperator ImplicitHydrodynamics::make_coupled_operator(const Particles& P, const NeighborList& nl,
+                                                                const LubricationLinks& links,
+                                                                const WallLubrication& wl, const IntView& wall_contact,
+                                                                Real viscosity, Real dt) {
+  ResistanceOperator A = make_operator(P, nl, links, wl, viscosity, dt);
+  A.coupled = true;
+  A.particles = P.n;
+  A.kappa = links.sliding;
+  A.arm = links.arm;
+  A.inertia = P.inertia;
+  A.spin = links.spin;
+  A.kappa_wall = wl.sliding;
+  A.twisting_wall = wl.twisting;
+  A.rolling_wall = wl.rolling;
+  A.wall_contact = wall_contact;
+  return A;
+}
+
+void ImplicitHydrodynamics::apply_coupled(const Particles& P, const NeighborList& nl, const LubricationLinks& links,
+                                          const WallLubrication& wl, const IntView& wall_contact, Real viscosity,
+                                          Real dt, const VecView& in, const VecView& out) const {
+  ResistanceOperator A = make_coupled_operator(P, nl, links, wl, wall_contact, viscosity, dt);
+  A.has_contact_links = IntView("coagflow::apply_has_contact_links", P.n);
+  A.inv_radius = RealView("coagflow::apply_inv_radius", P.n);
+  Kokkos::parallel_for(
+      "coagflow::implicit_mark_contact_links", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
+        A.has_contact_links(i) = A.touches_contact_links(i);
+        A.inv_radius(i) = Real(1) / A.radius(i);
+      });
+  Kokkos::parallel_for(
+      "coagflow::implicit_apply_coupled", Kokkos::RangePolicy<ExecSpace>(0, 2 * P.n),
+      KOKKOS_LAMBDA(int i) { store3(out, i, A.row(i, in)); });
+}
+
+void ImplicitHydrodynamics::ensure_rows(int rows) {
+  n_ = rows;
+  if (static_cast<int>(rhs_.extent(0)) >= rows) return;
+  rhs_ = VecView("coagflow::cg_rhs", rows);
+  r_ = VecView("coagflow::cg_r", rows);
+  z_ = VecView("coagflow::cg_z", rows);
+  p_ = VecView("coagflow::cg_p", rows);
+  p_next_ = VecView("coagflow::cg_p_next", rows);
+  Ap_ = VecView("coagflow::cg_Ap", rows);
+  block_inv_ = Kokkos::View<Real* [6], Kokkos::LayoutRight, MemSpace>("coagflow::cg_block_inv", rows);
+}
+
 void ImplicitHydrodynamics::apply(const Particles& P, const NeighborList& nl, const LubricationLinks& links,
                                   const WallLubrication& wl, Real viscosity, Real dt, const VecView& in,
                                   const VecView& out) const {
@@ -180,7 +226,118 @@ struct ImplicitSetup {
   }
 };
 
+// The coupled system's setup, one particle per call: the warm start
+// u = (v, R W), both right-hand sides and both 3x3 diagonal blocks
+// (translation: as ImplicitSetup plus kappa P_t per sliding link; rotation:
+// (I/dt + c_r)/R^2 + kappa alpha^2 P_t per link). The blocks leave out the
+// coupling of a particle's own v and W (skew, kappa alpha [n]x per link):
+// block-Jacobi with two 3x3 blocks, exact without links.
+struct CoupledSetup {
+  using value_type = SetupSums;
+  ResistanceOperator A;  // A.has_contact_links: written here
+  PosView x;
+  VecView v, om, F, T, rhs, u;
+  Kokkos::View<Real* [6], Kokkos::LayoutRight, MemSpace> D;
+  FlowAtParticles flow;
+
+  KOKKOS_FORCEINLINE_FUNCTION static void add_tangential(Block3& B, Real c, const Vec3& nk) {
+    // c (I - n n^T)
+    B.xx += c * (Real(1) - nk.x * nk.x); B.yy += c * (Real(1) - nk.y * nk.y); B.zz += c * (Real(1) - nk.z * nk.z);
+    B.xy -= c * nk.x * nk.y; B.xz -= c * nk.x * nk.z; B.yz -= c * nk.y * nk.z;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION void store_block(int row, const Block3& B) const {
+    const Block3 Di = inverse_of_spd(B);
+    D(row, 0) = Di.xx; D(row, 1) = Di.yy; D(row, 2) = Di.zz;
+    D(row, 3) = Di.xy; D(row, 4) = Di.xz; D(row, 5) = Di.yz;
+  }
+
+  KOKKOS_INLINE_FUNCTION void init(SetupSums& s) const { s = SetupSums(); }
+  KOKKOS_INLINE_FUNCTION void join(COAGFLOW_JOIN_VOLATILE SetupSums& dst,
+                                   const COAGFLOW_JOIN_VOLATILE SetupSums& src) const {
+    dst.links += src.links;
+    dst.bb += src.bb;
+  }
+
+  KOKKOS_INLINE_FUNCTION void operator()(int i, SetupSums& s) const {
+    const int n = A.particles;
+    const Real Ri = A.radius(i);
+    const Real cd = law::stokes_drag_coefficient(A.viscosity, Ri);
+    const Real m_dt = A.mass(i) / A.dt;
+    const Vec3 b = translation_rhs(m_dt, load3(v, i), load3(F, i), cd, flow.velocity(i, x(i, 1)));
+    store3(rhs, i, b);
+    const Real cr = law::rotational_drag_coefficient(A.viscosity, Ri);
+    const Real I_dt = A.inertia(i) / A.dt;
+    const Vec3 om_i = load3(om, i);
+    // (I W/dt + M + c_r omega_f/2) / R
+    const Vec3 b_rot = (Real(1) / Ri) * (I_dt * om_i + load3(T, i) + (Real(0.5) * cr) * flow.vort(i));
+    store3(rhs, n + i, b_rot);
+    s.bb += double(dot(b, b)) + double(dot(b_rot, b_rot));
+    store3(u, i, load3(v, i));
+    store3(u, n + i, Ri * om_i);
+    Block3 Bt{m_dt + cd, m_dt + cd, m_dt + cd, 0, 0, 0};
+    const Real rot_diag = (I_dt + cr) / (Ri * Ri);
+    Block3 Br{rot_diag, rot_diag, rot_diag, 0, 0, 0};
+    const Real inv_R2 = Real(1) / (Ri * Ri);
+    int contact_links = A.wall_contact(i) != 0;
+    for (int k = A.offsets(i); k < A.offsets(i + 1); ++k) {
+      const Real c = A.c(k), kk = A.kappa(k), kq = A.spin(k, 0), kr = A.spin(k, 1);
+      if (c == Real(0) && kk == Real(0) && kq == Real(0) && kr == Real(0)) continue;
+      ++s.links;
+      contact_links |= kk != Real(0) || kq != Real(0) || kr != Real(0);
+      const Vec3 nk = load3(A.n, k);
+      Bt.xx += c * nk.x * nk.x; Bt.yy += c * nk.y * nk.y; Bt.zz += c * nk.z * nk.z;
+      Bt.xy += c * nk.x * nk.y; Bt.xz += c * nk.x * nk.z; Bt.yz += c * nk.y * nk.z;
+      if (kk != Real(0)) {
+        add_tangential(Bt, kk, nk);
+        const Real alpha = A.arm(k, 0);
+        add_tangential(Br, kk * alpha * alpha, nk);
+      }
+      // kQ n n^T + kR P_t over R^2
+      const Real q = kq * inv_R2;
+      Br.xx += q * nk.x * nk.x; Br.yy += q * nk.y * nk.y; Br.zz += q * nk.z * nk.z;
+      Br.xy += q * nk.x * nk.y; Br.xz += q * nk.x * nk.z; Br.yz += q * nk.y * nk.z;
+      add_tangential(Br, kr * inv_R2, nk);
+    }
+    Bt.yy += A.c_lower(i) + A.c_upper(i);
+    if (A.wall_contact(i) != 0) {
+      const Real kw = A.kappa_wall(i);
+      if (kw != Real(0)) {
+        ++s.links;  // couples the particle's own v and W: not block diagonal
+        const Vec3 ny(0, 1, 0);
+        add_tangential(Bt, kw, ny);
+        add_tangential(Br, kw, ny);
+      }
+      // The wall's spin links are diagonal: exact in the block.
+      Br.xx += A.rolling_wall(i) * inv_R2;
+      Br.yy += A.twisting_wall(i) * inv_R2;
+      Br.zz += A.rolling_wall(i) * inv_R2;
+    }
+    store_block(i, Bt);
+    store_block(n + i, Br);
+    A.has_contact_links(i) = contact_links;
+    A.inv_radius(i) = Real(1) / Ri;
+  }
+};
+
 }  // namespace
+
+// The coupled system's setup (CoupledSetup); returns the number of links.
+int ImplicitHydrodynamics::setup_coupled(const Particles& P, const ResistanceOperator& A,
+                                         const FlowAtParticles& flow, double& bnorm2) {
+  ensure_rows(2 * P.n);
+  if (static_cast<int>(u_.extent(0)) < 2 * P.n) u_ = VecView("coagflow::cg_u", 2 * P.n);
+  CoupledSetup f;
+  f.A = A;
+  f.A.has_contact_links = has_contact_links_;
+  f.A.inv_radius = inv_radius_;
+  f.x = P.x; f.v = P.v; f.om = P.omega; f.F = P.force; f.T = P.torque; f.rhs = rhs_; f.u = u_;
+  f.D = block_inv_;
+  f.flow = flow;
+  SetupSums sums;
+  Kokkos::parallel_reduce("coagflow::implicit_setup_coupled", Kokkos::RangePolicy<ExecSpace>(0, P.n), f, sums);
+  bnorm2 = sums.bb;
+  return sums.links;
+}
 
 // Right-hand side, the inverse diagonal blocks, and the rotation update
 // (diagonal: fluid torque only). Returns the number of active pair links.
@@ -216,6 +373,26 @@ void ImplicitHydrodynamics::initial_residual(const ResistanceOperator& A, const 
   auto r = r_, z = z_, p = p_;
   auto D = block_inv_;
   double s_rr = 0, s_rz = 0;
+  if (A.coupled) {  // both rows of a particle in one pass over its entries
+    const int np = A.particles;
+    Kokkos::parallel_reduce(
+        "coagflow::implicit_residual_coupled", Kokkos::RangePolicy<ExecSpace>(0, np),
+        KOKKOS_LAMBDA(int i, double& a, double& b) {
+          Vec3 At, Ar;
+          A.particle_rows(i, v, At, Ar);
+          const Vec3 rt = load3(rhs, i) - At, rr_ = load3(rhs, np + i) - Ar;
+          const Vec3 zt = block_solve(D, i, rt), zr = block_solve(D, np + i, rr_);
+          store3(r, i, rt); store3(r, np + i, rr_);
+          store3(z, i, zt); store3(z, np + i, zr);
+          store3(p, i, zt); store3(p, np + i, zr);
+          a += double(dot(rt, rt)) + double(dot(rr_, rr_));
+          b += double(dot(rt, zt)) + double(dot(rr_, zr));
+        },
+        Kokkos::Sum<double>(s_rr), Kokkos::Sum<double>(s_rz));
+    rr = s_rr;
+    rz = s_rz;
+    return;
+  }
   Kokkos::parallel_reduce(
       "coagflow::implicit_residual", Kokkos::RangePolicy<ExecSpace>(0, n_),
       KOKKOS_LAMBDA(int i, double& a, double& b) {
@@ -260,6 +437,24 @@ double ImplicitHydrodynamics::new_direction_apply_and_dot(const ResistanceOperat
   const NextDirection d{z_, p_, beta};
   auto p_new = p_next_, Ap = Ap_;
   double pAp = 0;
+  if (A.coupled) {  // both rows of a particle in one pass over its entries
+    const int np = A.particles;
+    Kokkos::parallel_reduce(
+        "coagflow::implicit_direction_apply_dot_coupled", Kokkos::RangePolicy<ExecSpace>(0, np),
+        KOKKOS_LAMBDA(int i, double& acc) {
+          const Vec3 pt = d(i), pr = d(np + i);
+          store3(p_new, i, pt);
+          store3(p_new, np + i, pr);
+          Vec3 qt, qr;
+          A.particle_rows(i, d, qt, qr);
+          store3(Ap, i, qt);
+          store3(Ap, np + i, qr);
+          acc += double(dot(pt, qt)) + double(dot(pr, qr));
+        },
+        pAp);
+    std::swap(p_, p_next_);
+    return pAp;
+  }
   Kokkos::parallel_reduce(
       "coagflow::implicit_direction_apply_dot", Kokkos::RangePolicy<ExecSpace>(0, n_),
       KOKKOS_LAMBDA(int i, double& acc) {
@@ -279,6 +474,7 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
                                                  Real viscosity, const FlowAtParticles& flow, Real dt, Real tolerance,
                                                  int max_iterations) {
   const ResistanceOperator A = make_operator(P, nl, links, wl, viscosity, dt);
+  ensure_rows(P.n);
   ImplicitSolveResult res;
   double bnorm2 = 0;
   res.links = setup(P, A, flow, bnorm2);
@@ -287,14 +483,59 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
     solve_block_diagonal(P);
     return res;
   }
+  run_cg(A, P.v, bnorm2, tolerance, max_iterations, res);
+  return res;
+}
 
-  // Preconditioned conjugate gradients (core/conjugate_gradients.hpp),
-  // warm-started from the old velocity (which the system moves only a little
-  // per step). Two kernels per iteration, each fused with its reductions:
-  // (p = z + beta p, A p, p.Ap), then (v, r, z = D r, r.r, r.z).
+ImplicitSolveResult ImplicitHydrodynamics::solve_coupled(const Particles& P, const NeighborList& nl,
+                                                         const LubricationLinks& links, const WallLubrication& wl,
+                                                         const IntView& wall_contact, Real viscosity,
+                                                         const FlowAtParticles& flow, Real dt, Real tolerance,
+                                                         int max_iterations) {
+  if (static_cast<int>(has_contact_links_.extent(0)) < P.n) {
+    has_contact_links_ = IntView("coagflow::cg_has_contact_links", P.n);
+    inv_radius_ = RealView("coagflow::cg_inv_radius", P.n);
+  }
+  ResistanceOperator A = make_coupled_operator(P, nl, links, wl, wall_contact, viscosity, dt);
+  A.has_contact_links = has_contact_links_;
+  A.inv_radius = inv_radius_;
+  ImplicitSolveResult res;
+  double bnorm2 = 0;
+  res.links = setup_coupled(P, A, flow, bnorm2);
+  if (res.links == 0 || bnorm2 == 0.0) {
+    auto u = u_, rhs = rhs_;
+    auto D = block_inv_;
+    Kokkos::parallel_for(
+        "coagflow::implicit_block_solve_coupled", Kokkos::RangePolicy<ExecSpace>(0, n_),
+        KOKKOS_LAMBDA(int i) { store3(u, i, block_solve(D, i, load3(rhs, i))); });
+  } else {
+    run_cg(A, u_, bnorm2, tolerance, max_iterations, res);
+  }
+  scatter_coupled(P);
+  return res;
+}
+
+// v = u (rows i), W = u / R (rows n + i).
+void ImplicitHydrodynamics::scatter_coupled(const Particles& P) {
+  auto u = u_;
+  auto v = P.v, om = P.omega;
+  auto R = P.radius;
+  const int n = P.n;
+  Kokkos::parallel_for(
+      "coagflow::implicit_scatter_coupled", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+        store3(v, i, load3(u, i));
+        store3(om, i, (Real(1) / R(i)) * load3(u, n + i));
+      });
+}
+
+// Preconditioned conjugate gradients (core/conjugate_gradients.hpp) on
+// the rows of A, warm-started from v (the old velocities, which the system
+// moves only a little per step). Two kernels per iteration, each fused with
+// its reductions: (p = z + beta p, A p, p.Ap), then (v, r, z = D r, r.r, r.z).
+double ImplicitHydrodynamics::run_cg(const ResistanceOperator& A, const VecView& v, double bnorm2, Real tolerance,
+                                     int max_iterations, ImplicitSolveResult& res) {
   const Real tol = math::max(tolerance, Real(16) * std::numeric_limits<Real>::epsilon());
   const double tol2 = double(tol) * double(tol) * bnorm2;
-  auto v = P.v;
   double rr = 0, rz = 0;
   initial_residual(A, v, rr, rz);
   struct Kernels {  // the recurrence's two kernels (core/conjugate_gradients.hpp)
@@ -310,7 +551,7 @@ ImplicitSolveResult ImplicitHydrodynamics::solve(const Particles& P, const Neigh
   res.iterations = cg.iterations;
   res.relative_residual = Real(std::sqrt(rr / bnorm2));
   res.converged = rr <= tol2;
-  return res;
+  return rr;
 }
 
 }  // namespace coagflow

@@ -20,15 +20,31 @@
 
 namespace coagflow {
 
-// Normal lubrication of each neighbour entry, for the implicit solve and the
-// explicit rate bound. Both entries of a pair hold the same c and n.
+// The links of each neighbour entry for the implicit solve (and the
+// explicit rate bound): normal lubrication, and with the implicit-stiff
+// integrator also dt times the normal stiffness, the normal damping and the
+// sticking sliding springs. Both entries of a pair hold the same c, n and
+// kappa.
 struct LubricationLinks {
   RealView coefficient;  // c (N s/m) per neighbour-list entry; 0 when outside the window
-  VecView normal;        // unit normal of the pair (either sign)
-  void ensure(int entries) {
+  VecView normal;        // unit normal of the pair, from the lower index to the higher
+  // implicit-stiff only (allocated by ensure(entries, true)): the sliding
+  // link kappa = kT dt + etaT of a sticking contact (0: none), on the slip
+  // w_t = P_t(v_i - v_j + (a_i W_i + a_j W_j) x n_ij), and the lever arms
+  // over the radii, a/R, of the entry's particle [0] and its partner [1];
+  // the spin links [twisting, rolling] (kQ dt + etaQ on n.(W_i - W_j),
+  // kR dt + etaR on P_t (W_i - W_j); law::ContactLinks).
+  RealView sliding;
+  Kokkos::View<Real* [2], Kokkos::LayoutRight, MemSpace> arm, spin;
+  void ensure(int entries, bool contact_links = false) {
     if (static_cast<int>(coefficient.extent(0)) < entries) {
       coefficient = RealView("coagflow::lub_coefficient", entries);
       normal = VecView("coagflow::lub_normal", entries);
+    }
+    if (contact_links && static_cast<int>(sliding.extent(0)) < entries) {
+      sliding = RealView("coagflow::sliding_link", entries);
+      arm = Kokkos::View<Real* [2], Kokkos::LayoutRight, MemSpace>("coagflow::sliding_arm", entries);
+      spin = Kokkos::View<Real* [2], Kokkos::LayoutRight, MemSpace>("coagflow::spin_link", entries);
     }
   }
 };
@@ -95,7 +111,8 @@ struct PairEvaluator {
   Real reach_gap = 0, dt_history = 0;
   // The implicit-stiff integrator (docs/integrators.md): dt, so that each
   // link also carries dt times the restoring normal stiffness of its pair's
-  // contact or double layer (F(x + dt v) ~ F(x) - k dt n n.(v_a - v_b));
+  // contact or double layer (F(x + dt v) ~ F(x) - k dt n n.(v_a - v_b)),
+  // the contact's normal damping and its sliding link (links.sliding);
   // 0 otherwise (the links hold lubrication only).
   Real stiff_dt = 0;
   int evaluator_count = 0;  // rows with a partner above (NeighborList::evaluators)
@@ -209,6 +226,10 @@ struct PairEvaluator {
     const int kb = mirror(k);  // b's entry for a
     // Without lubrication or stiffness the links stay zero from their allocation: no store.
     if (lub_on || stiff_dt > Real(0)) links.coefficient(k) = links.coefficient(kb) = 0;
+    if (stiff_dt > Real(0)) {
+      links.sliding(k) = links.sliding(kb) = 0;
+      links.spin(k, 0) = links.spin(kb, 0) = links.spin(k, 1) = links.spin(kb, 1) = 0;
+    }
     if (!had_contact && h > reach_gap) {
       out.state(k) = out.state(kb) = kPairNoForce;
       return;
@@ -270,13 +291,9 @@ struct PairEvaluator {
         return;
       }
       const Real y = pp.adhesive ? (g.root >= 0 ? g.root : law::jkr_sqrt_x_of_d(overlap / js.deltaC)) : Real(0);
-      const law::PairContactLoad L =
-          full_model() ? law::pair_contact_load<true>(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old,
-                                                      lt, pp, js, dt_history)
-                       : law::pair_contact_load<false>(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old,
-                                                       lt, pp, js, dt_history);
+      const law::PairContactLoad L = contact_load(n, overlap, Ra, Rb, mass(a), mass(b), va, vb, oma, omb, y, old, lt, js);
       store_contact(a, k, kb, slot, record, L);
-      add_stiffness(k, kb, n, L.normal_stiffness);
+      add_contact_links(k, kb, n, L, overlap, Ra, Rb);
       return;
     }
 
@@ -308,12 +325,57 @@ struct PairEvaluator {
     }
   }
 
+  // One contact's law, one at a time: the instantiation for the model's
+  // switches and the integrator.
+  KOKKOS_FORCEINLINE_FUNCTION law::PairContactLoad contact_load(const Vec3& n, Real overlap, Real Ra, Real Rb, Real ma,
+                                                                Real mb, const Vec3& va, const Vec3& vb,
+                                                                const Vec3& oma, const Vec3& omb, Real y,
+                                                                const law::PairSprings& old,
+                                                                const law::PairLubricationTerms& lt,
+                                                                const law::JkrScales& js) const {
+    const Real dt = dt_history;
+    if (stiff_dt > Real(0))
+      return full_model()
+                 ? law::pair_contact_load<true, true>(n, overlap, Ra, Rb, ma, mb, va, vb, oma, omb, y, old, lt, pp, js, dt)
+                 : law::pair_contact_load<false, true>(n, overlap, Ra, Rb, ma, mb, va, vb, oma, omb, y, old, lt, pp, js,
+                                                       dt);
+    return full_model()
+               ? law::pair_contact_load<true>(n, overlap, Ra, Rb, ma, mb, va, vb, oma, omb, y, old, lt, pp, js, dt)
+               : law::pair_contact_load<false>(n, overlap, Ra, Rb, ma, mb, va, vb, oma, omb, y, old, lt, pp, js, dt);
+  }
+
   // The implicit-stiff integrator's share of the links of entries k and kb:
-  // dt times the restoring normal stiffness (>= 0, so the system stays SPD).
-  KOKKOS_FORCEINLINE_FUNCTION void add_stiffness(int k, int kb, const Vec3& n, Real stiffness) const {
-    if (!(stiff_dt > Real(0) && stiffness > Real(0))) return;
-    const Real c = links.coefficient(k) + stiff_dt * stiffness;
+  // dt times the restoring normal stiffness (>= 0, so the system stays SPD)
+  // plus a normal damping (>= 0).
+  KOKKOS_FORCEINLINE_FUNCTION void add_stiffness(int k, int kb, const Vec3& n, Real stiffness,
+                                                 Real damping = 0) const {
+    if (!(stiff_dt > Real(0))) return;
+    const Real extra = (stiffness > Real(0) ? stiff_dt * stiffness : Real(0)) + damping;
+    if (!(extra > Real(0))) return;
+    const Real c = links.coefficient(k) + extra;
     links.coefficient(k) = links.coefficient(kb) = c;
+    store3(links.normal, k, n);
+    store3(links.normal, kb, n);
+  }
+
+  // A contact's links under the implicit-stiff integrator (nothing
+  // otherwise): its normal stiffness and damping, its spin links, and its
+  // sliding link with the two lever arms (law::contact_arm) over the radii.
+  KOKKOS_FORCEINLINE_FUNCTION void add_contact_links(int k, int kb, const Vec3& n, const law::PairContactLoad& L,
+                                                     Real overlap, Real Ra, Real Rb) const {
+    if (!(stiff_dt > Real(0))) return;
+    add_stiffness(k, kb, n, L.normal_stiffness, L.normal_damping);
+    links.sliding(k) = links.sliding(kb) = L.sliding_link;
+    links.spin(k, 0) = links.spin(kb, 0) = L.twisting_link;
+    links.spin(k, 1) = links.spin(kb, 1) = L.rolling_link;
+    if (L.twisting_link > Real(0) || L.rolling_link > Real(0)) {
+      store3(links.normal, k, n);
+      store3(links.normal, kb, n);
+    }
+    if (!(L.sliding_link > Real(0))) return;
+    const Real arm_a = law::contact_arm(Ra, overlap) / Ra, arm_b = law::contact_arm(Rb, overlap) / Rb;
+    links.arm(k, 0) = arm_a; links.arm(k, 1) = arm_b;
+    links.arm(kb, 0) = arm_b; links.arm(kb, 1) = arm_a;
     store3(links.normal, k, n);
     store3(links.normal, kb, n);
   }

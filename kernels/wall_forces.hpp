@@ -15,13 +15,26 @@
 
 namespace coagflow {
 
-// Normal lubrication with the walls for the implicit solve: F = -c (v - v_wall).n n, n = +-y.
+// The wall links of the implicit solve: normal lubrication, F = -c (v - v_wall).n n,
+// n = +-y, and with the implicit-stiff integrator also dt times the normal
+// stiffness and the normal damping; and the lower wall contact's sliding link.
 struct WallLubrication {
   RealView lower, upper;  // c per particle (N s/m)
-  void ensure(int n) {
+  // implicit-stiff only (ensure(n, true)): the links of a contact with the
+  // lower wall (at rest, n = -y, arm R; law::ContactLinks): sliding on
+  // w_t = P_t(v + R W x n), twisting on W.n, rolling on P_t W; read only
+  // while ContactStore::wall_contact is set (the wall law writes them for
+  // every particle in contact).
+  RealView sliding, twisting, rolling;
+  void ensure(int n, bool contact_links = false) {
     if (static_cast<int>(lower.extent(0)) < n) {
       lower = RealView("coagflow::wall_lub_lower", n);
       upper = RealView("coagflow::wall_lub_upper", n);
+    }
+    if (contact_links && static_cast<int>(sliding.extent(0)) < n) {
+      sliding = RealView("coagflow::wall_sliding_link", n);
+      twisting = RealView("coagflow::wall_twisting_link", n);
+      rolling = RealView("coagflow::wall_rolling_link", n);
     }
   }
 };
@@ -49,7 +62,8 @@ struct WallEvaluator {
   Real reach_gap = 0;
   // The implicit-stiff integrator: dt, so that the wall links also carry dt
   // times the restoring normal stiffness (hydration, the adhesive wall's
-  // contact); 0 otherwise (PairEvaluator::stiff_dt).
+  // contact), the contact's normal damping and its sliding link
+  // (WallLubrication::sliding); 0 otherwise (PairEvaluator::stiff_dt).
   Real stiff_dt = 0;
   ContactStore cs;
   WallLubrication wl;
@@ -144,6 +158,7 @@ struct WallEvaluator {
       const Vec3 wt = w - wn * n;
       Real Fn = 0;  // positive = repulsive (pushes the particle along -n = +y)
       Real stiffness = 0;  // its restoring stiffness dFn/d(-H) (the implicit-stiff integrator)
+      Real damping = 0;    // its normal damping, when the implicit-stiff integrator takes it
       Vec3 Ft, M;
       if (!wp.lower_adhesive) {
         if (H < wp.hydration_cutoff_gap) {
@@ -178,14 +193,24 @@ struct WallEvaluator {
           if (pp.damping)
             etaN = jkr ? law::normal_damping_coefficient_jkr(pp.damping_prefactor, mass(i), js.a0, ec.root, wp.Estar)
                        : law::normal_damping_coefficient(pp.restitution, mass(i), ac, wp.Estar);
-          Fn += etaN * wn;
+          // implicit-stiff: the damping goes to the wall link (at the new velocity).
+          if (stiff_dt > Real(0)) damping = etaN;
+          else Fn += etaN * wn;
           const law::TangentialCoefficients tc = law::tangential_coefficients(
               ac, js.a0, wp.Gstar, etaN, Fne, js.FC, Ri, pp.friction, pp.rolling_angle, jkr ? ec.root : Real(-1));
           // The wall does not turn: the relative spin is the particle's.
           const law::ContactSprings old{load3(cs.wall_slide, i), load3(cs.wall_roll, i), cs.wall_twist(i)};
           law::ContactSprings springs = old;
-          law::tangential_contact_load<false>(tc, law::TangentialSwitches{pp.sliding, pp.twisting, pp.rolling}, n, wt,
-                                              wi, old, dt_history, Ft, M, springs);
+          const law::TangentialSwitches on{pp.sliding, pp.twisting, pp.rolling};
+          law::ContactLinks links;
+          if (stiff_dt > Real(0)) {
+            law::tangential_contact_load<false, true>(tc, on, n, wt, wi, old, dt_history, Ft, M, springs, links);
+            wl.sliding(i) = links.sliding;
+            wl.twisting(i) = links.twisting;
+            wl.rolling(i) = links.rolling;
+          } else {
+            law::tangential_contact_load<false>(tc, on, n, wt, wi, old, dt_history, Ft, M, springs, links);
+          }
           store3(cs.wall_slide, i, springs.slide);
           store3(cs.wall_roll, i, springs.roll);
           cs.wall_twist(i) = springs.twist;
@@ -193,7 +218,7 @@ struct WallEvaluator {
           Fn += law::vdw_pw_force(math::max(H, wp.h0), Ri, wp.hamaker);
         }
       }
-      Real link = stiff_dt > Real(0) ? stiff_dt * stiffness : Real(0);  // as for the upper wall
+      Real link = stiff_dt > Real(0) ? stiff_dt * stiffness + damping : Real(0);  // as for the upper wall
       if (lub_on && H < lub.eps_out * Ri) {
         const Real c = law::lub_normal_wall_coefficient(H, Ri, lub);
         s.lubrication += c;
@@ -229,10 +254,12 @@ inline WallEvaluator make_wall_evaluator(const Particles& P, const ContactStore&
 
 // Adds the wall forces and torques into P.force / P.torque (stand-alone form
 // of WallEvaluator, for tests and benchmarks).
+// stiff_dt > 0: the implicit-stiff integrator's links (WallEvaluator::stiff_dt).
 inline WallForceStats compute_wall_forces(const Particles& P, const ContactStore& C, const InteractionParams& ip,
-                                          Real dt_history, bool implicit_lubrication, WallLubrication wl) {
-  wl.ensure(P.n);
-  const WallEvaluator wall = make_wall_evaluator(P, C, ip, dt_history, implicit_lubrication, wl);
+                                          Real dt_history, bool implicit_lubrication, WallLubrication wl,
+                                          Real stiff_dt = 0) {
+  wl.ensure(P.n, stiff_dt > Real(0));
+  const WallEvaluator wall = make_wall_evaluator(P, C, ip, dt_history, implicit_lubrication, wl, stiff_dt);
   auto F = P.force;
   auto T = P.torque;
   Real max_pen = 0, upper_fx = 0;

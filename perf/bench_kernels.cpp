@@ -163,9 +163,10 @@ void BM_FullStep(benchmark::State& state, Layout layout, Integrator integrator) 
   auto sys = make_bench_system(bench_scene(requested), layout, opt);
   const int n = sys->P.n;  // the cubic block rounds N to a whole cube
   long long builds0 = sys->stepper->neighbors().builds;
+  long long cg = 0;
   for (auto _ : state) {
     try {
-      sys->step();
+      cg += sys->step().cg_iterations;
     } catch (const InstabilityError& e) {
       state.SkipWithError(e.what());
       break;
@@ -174,6 +175,7 @@ void BM_FullStep(benchmark::State& state, Layout layout, Integrator integrator) 
   }
   state.counters["rebuilds_per_step"] =
       double(sys->stepper->neighbors().builds - builds0) / std::max<int64_t>(1, state.iterations());
+  state.counters["cg_per_step"] = double(cg) / std::max<int64_t>(1, state.iterations());
   report_particles(state, n);
 }
 BENCHMARK_CAPTURE(BM_FullStep, dilute_implicit, Layout::Dilute, Integrator::Implicit)->Apply(all_sizes);

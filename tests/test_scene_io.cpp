@@ -374,26 +374,31 @@ TEST(DerivedScales, StepBeyondTheStabilityBoundIsWarned) {
   EXPECT_NE(we.find("lubrication"), std::string::npos) << we;
 }
 
-TEST(DerivedScales, ImplicitStiffBoundIsTheSlidingSpringsOfACompactClusterOnTheSpin) {
-  // docs/integrators.md: semi-implicit Euler keeps a spring k on a coordinate
-  // of inertia mu, damped implicitly by c, stable while k dt^2 < 4 mu + 2 c dt;
-  // for the spin of a particle with 12 bonds, k = 16 R^2 k_T, mu = I, c = c_r.
-  const Scene s = load_scene("", {"time.integrator=\"implicit-stiff\""});
+TEST(DerivedScales, ImplicitStiffIsBoundedOnlyByTheExplicitTangentialLubrication) {
+  // docs/integrators.md: with every contact spring and damper in the solve,
+  // nothing in the contact laws bounds the implicit-stiff step (no warning
+  // even at 1e-8 s); with tangential lubrication on, its explicit damping
+  // of a 12-bond particle's spin does: (eta - c_r) dt < 2 I with eta =
+  // 16 R^2 c_t, c_t = pi eta_f R ln(eps_out/eps_in).
+  const Scene s = load_scene("", {"time.integrator=\"implicit-stiff\"", "time.dt=1e-8"});
   const DerivedScales d = derive_scales(s);
-  const double R = s.particles.radius, eta = s.flow.viscosity;
-  const double kT = 8 * d.pair.G_star * d.pair.a0, k = 16 * R * R * kT;
-  const double c_r = kPi * eta * 8 * R * R * R;
-  const double dt = d.dt_stable_stiff;
-  EXPECT_NEAR(k * dt * dt, 4 * d.inertia + 2 * c_r * dt, 1e-9 * k * dt * dt) << "on the bound";
-  EXPECT_NE(d.stiff_limit_by.find("spin"), std::string::npos) << d.stiff_limit_by;
-  EXPECT_NEAR(dt, 5.4e-10, 0.05e-10) << "at the paper's values";
+  EXPECT_FALSE(std::isfinite(d.dt_stable_stiff));
+  EXPECT_NE(d.stiff_limit_by.find("every contact spring"), std::string::npos) << d.stiff_limit_by;
   EXPECT_NE(format_scales(d).find("stability bound, implicit-stiff"), std::string::npos);
-  // Warned beyond it, with what sets it; not below.
   EXPECT_EQ(step_size_warning(s, d), "");
-  const Scene big = load_scene("", {"time.integrator=\"implicit-stiff\"", "time.dt=2e-9"});
+
+  const Scene t = load_scene("", {"time.integrator=\"implicit-stiff\"", "lubrication.tangential=true"});
+  const DerivedScales dt_ = derive_scales(t);
+  const double R = t.particles.radius, eta = t.flow.viscosity;
+  const double c_t = kPi * eta * R * std::log(t.lubrication.eps_out / t.lubrication.eps_in);
+  const double c_r = kPi * eta * 8 * R * R * R;
+  EXPECT_NEAR(dt_.dt_stable_stiff, 2 * dt_.inertia / (16 * R * R * c_t - c_r), 1e-9 * dt_.dt_stable_stiff);
+  EXPECT_NEAR(dt_.dt_stable_stiff, 3.0e-10, 0.1e-10) << "at the paper's values";
+  EXPECT_EQ(step_size_warning(t, dt_), "") << "the paper's step is below it";
+  const Scene big = load_scene("", {"time.integrator=\"implicit-stiff\"", "lubrication.tangential=true", "time.dt=1e-9"});
   const std::string w = step_size_warning(big, derive_scales(big));
   EXPECT_NE(w.find("implicit-stiff"), std::string::npos) << w;
-  EXPECT_NE(w.find("sliding"), std::string::npos) << w;
+  EXPECT_NE(w.find("tangential lubrication"), std::string::npos) << w;
 }
 
 TEST(DerivedScales, FloatPositionsAreWarnedAboutDoubleOnesAreNot) {

@@ -1,10 +1,10 @@
 // The implicit-stiff integrator (docs/integrators.md): the contact and wall
 // normal stiffness in the implicit solve must leave every equilibrium where
-// the laws put it and reach it without overshoot at 20 times the paper's
+// the laws put it and reach it without overshoot at 40 times the paper's
 // step, break a pair at the pull-off force, hold the extreme scene (or stop
-// it with advice), and, below the bound of its explicit sliding springs that
-// `coagflow check` prints, let a compact cluster settle without gaining
-// energy.
+// it with advice), and, with its sliding springs in the solve, let a
+// compact cluster settle without gaining energy at 7 times the step their
+// explicit form allows.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,10 +24,11 @@ using coagflow::testing::TestSystem;
 
 namespace {
 
-// 20 times the paper's step: 10 steps a period of the hydration wall
-// (2.03e-9 s), whose stiffness k0 = pi R F0 = 79 N/m the implicit integrator
-// takes explicitly; the implicit-stiff one takes it in the solve.
-constexpr double kLargeStep = 2e-9;
+// The `fast` preset's step, 40 times the paper's: twice the period of the
+// hydration wall (2.03e-9 s), whose stiffness k0 = pi R F0 = 79 N/m the
+// implicit integrator takes explicitly; the implicit-stiff one takes it in
+// the solve.
+constexpr double kLargeStep = 4e-9;
 
 StepperOptions stiff(double dt, Integrator integ = Integrator::ImplicitStiff) {
   StepperOptions o;
@@ -179,17 +180,17 @@ double cluster_energy(const TestSystem& s, const law::JkrScales& js) {
 
 }  // namespace
 
-TEST(StiffIntegrator, BondedClusterSettlesWithoutGainingEnergyBelowTheSlidingSpringBound) {
+TEST(StiffIntegrator, BondedClusterSettlesWithoutGainingEnergyAtSevenTimesTheExplicitSlidingSpringBound) {
   // The compact 13-particle FCC aggregate (36 bonds), each bond compressed
   // to twice its zero-load overlap, released at rest in a fluid at rest:
-  // 1e5 steps at half the bound `coagflow check` prints for the explicit
-  // sliding springs of a 12-bond particle. The dissipative forces
-  // (lubrication, drag, contact damping) may only take energy out: the
-  // kinetic + JKR energy must never rise above its start, the aggregate must
-  // come to rest (above the bound it keeps a two-step jitter instead) and
-  // the bonds must hold.
+  // 1e5 steps of 4e-9 s, 7 times the bound of the sliding springs of a
+  // 12-bond particle on its spin were they explicit (5.4e-10 s; with them
+  // explicit the aggregate keeps a jitter of mm/s from 4e-10 s on). The
+  // dissipative forces (lubrication, drag, contact damping) may only take
+  // energy out: the kinetic + JKR energy must never rise above its start,
+  // the aggregate must come to rest and the bonds must hold.
   Scene sc = coagflow::testing::quiet_scene();
-  const double dt = 0.5 * derive_scales(sc).dt_stable_stiff;
+  const double dt = kLargeStep;
   const double R = sc.particles.radius, L = 16 * R;
   const law::JkrScales js = pair_scales(sc);
   const double d_eq = 2.0 / 3.0 * law::kCbrt6 * js.deltaC;

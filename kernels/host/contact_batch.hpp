@@ -30,6 +30,10 @@ KOKKOS_FORCEINLINE_FUNCTION void store_lane_load(Batch& B, int c, const law::Pai
   }
   B.spring[6][c] = L.springs.twist;
   B.stiffness[c] = L.normal_stiffness;
+  B.damping[c] = L.normal_damping;
+  B.sliding[c] = L.sliding_link;
+  B.twisting[c] = L.twisting_link;
+  B.rolling[c] = L.rolling_link;
 }
 template <class Batch>
 law::PairContactLoad lane_load(const Batch& B, int c) {
@@ -41,6 +45,10 @@ law::PairContactLoad lane_load(const Batch& B, int c) {
   L.springs.roll = Vec3(B.spring[3][c], B.spring[4][c], B.spring[5][c]);
   L.springs.twist = B.spring[6][c];
   L.normal_stiffness = B.stiffness[c];
+  L.normal_damping = B.damping[c];
+  L.sliding_link = B.sliding[c];
+  L.twisting_link = B.twisting[c];
+  L.rolling_link = B.rolling[c];
   return L;
 }
 }  // namespace detail
@@ -63,6 +71,8 @@ struct ContactBatch {
   // The law's outputs.
   Real force[3][kCapacity], torque_a[3][kCapacity], torque_b[3][kCapacity];
   Real stiffness[kCapacity];  // the normal stiffness (law::PairContactLoad::normal_stiffness)
+  // implicit-stiff: normal_damping, sliding_link, twisting_link, rolling_link
+  Real damping[kCapacity], sliding[kCapacity], twisting[kCapacity], rolling[kCapacity];
 
   void add(int a_, int k_, int kb_, int slot_, int record_, const Vec3& n, Real overlap_, Real Ra_, Real Rb_,
            Real ma_, Real mb_, const Vec3& va_, const Vec3& vb_, const Vec3& oma_, const Vec3& omb_,
@@ -110,6 +120,8 @@ struct ContactBatch {
   }
 
   // The law of lane c (called in a vector loop: no branch but selects).
+  // kImplicitContact: the implicit-stiff integrator's law (law::pair_contact_load).
+  template <bool kImplicitContact>
   KOKKOS_FORCEINLINE_FUNCTION void solve(int c, const PairLawParams& pp, Real dt) {
     const law::PairSprings old{Vec3(spring[0][c], spring[1][c], spring[2][c]),
                                Vec3(spring[3][c], spring[4][c], spring[5][c]), spring[6][c]};
@@ -120,7 +132,7 @@ struct ContactBatch {
     const law::JkrScales js{a0[c], deltaC[c], FC[c]};
     // The JKR root of the overlap, as PairEvaluator takes it one at a time.
     const Real root = law::jkr_sqrt_x_of_d(overlap[c] / deltaC[c]);
-    const law::PairContactLoad L = law::pair_contact_load<true>(
+    const law::PairContactLoad L = law::pair_contact_load<true, kImplicitContact>(
         Vec3(nx[c], ny[c], nz[c]), overlap[c], Ra[c], Rb[c], ma[c], mb[c], Vec3(va[0][c], va[1][c], va[2][c]),
         Vec3(vb[0][c], vb[1][c], vb[2][c]), Vec3(oma[0][c], oma[1][c], oma[2][c]),
         Vec3(omb[0][c], omb[1][c], omb[2][c]), root, old, lt, pp, js, dt);

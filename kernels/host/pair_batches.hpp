@@ -28,11 +28,18 @@ struct BatchedContacts {
   // The batch's contact laws in one vector loop, then their results stored.
   void flush(const PairEvaluator& e) {
     const int lanes = batch.padded_count();
-    COAGFLOW_SIMD_LOOP
-    for (int c = 0; c < lanes; ++c) batch.solve(c, e.pp, e.dt_history);
+    if (e.stiff_dt > Real(0)) {
+      COAGFLOW_SIMD_LOOP
+      for (int c = 0; c < lanes; ++c) batch.solve<true>(c, e.pp, e.dt_history);
+    } else {
+      COAGFLOW_SIMD_LOOP
+      for (int c = 0; c < lanes; ++c) batch.solve<false>(c, e.pp, e.dt_history);
+    }
     for (int c = 0; c < batch.count; ++c) {
-      e.store_contact(batch.a[c], batch.k[c], batch.kb[c], batch.slot[c], batch.record[c], batch.result(c));
-      e.add_stiffness(batch.k[c], batch.kb[c], Vec3(batch.nx[c], batch.ny[c], batch.nz[c]), batch.stiffness[c]);
+      const law::PairContactLoad L = batch.result(c);
+      e.store_contact(batch.a[c], batch.k[c], batch.kb[c], batch.slot[c], batch.record[c], L);
+      e.add_contact_links(batch.k[c], batch.kb[c], Vec3(batch.nx[c], batch.ny[c], batch.nz[c]), L, batch.overlap[c],
+                          batch.Ra[c], batch.Rb[c]);
     }
     batch.count = 0;
   }
@@ -78,6 +85,9 @@ struct RecordedContacts {
     if (e.lub_on && !e.implicit_lubrication) {
       COAGFLOW_SIMD_LOOP
       for (int c = 0; c < lanes; ++c) batch.solve<true>(c, xp, vp, omp, mp, sp, L, e.pp, dt);
+    } else if (e.stiff_dt > Real(0)) {
+      COAGFLOW_SIMD_LOOP
+      for (int c = 0; c < lanes; ++c) batch.solve<false, true>(c, xp, vp, omp, mp, sp, L, e.pp, dt);
     } else {
       COAGFLOW_SIMD_LOOP
       for (int c = 0; c < lanes; ++c) batch.solve<false>(c, xp, vp, omp, mp, sp, L, e.pp, dt);
@@ -93,7 +103,8 @@ struct RecordedContacts {
       }
       if (batch.overlap_ratio[c] > ov_max) ov_max = batch.overlap_ratio[c];
       e.out.state(k) = e.out.state(kb) = kPairContact;
-      e.store_contact(a, k, kb, -1, batch.record[c], batch.result(c));
+      const law::PairContactLoad load = batch.result(c);
+      e.store_contact(a, k, kb, -1, batch.record[c], load);
       // The links as PairEvaluator::evaluate sets them (lub_c is 0 without lubrication).
       const Vec3 n(batch.nx[c], batch.ny[c], batch.nz[c]);
       if (e.lub_on || e.stiff_dt > Real(0)) {
@@ -101,7 +112,7 @@ struct RecordedContacts {
         store3(e.links.normal, k, n);
         store3(e.links.normal, kb, n);
       }
-      e.add_stiffness(k, kb, n, batch.stiffness[c]);
+      e.add_contact_links(k, kb, n, load, batch.overlap[c], batch.Ra[c], batch.Rb[c]);
     }
     batch.count = 0;
   }

@@ -40,6 +40,8 @@ struct RecordBatch {
   Real force[3][kCapacity], torque_a[3][kCapacity], torque_b[3][kCapacity];
   Real spring[kHistoryValues][kCapacity];
   Real stiffness[kCapacity];  // the normal stiffness (law::PairContactLoad::normal_stiffness)
+  // implicit-stiff: normal_damping, sliding_link, twisting_link, rolling_link
+  Real damping[kCapacity], sliding[kCapacity], twisting[kCapacity], rolling[kCapacity];
   Real overlap[kCapacity], overlap_ratio[kCapacity];  // overlap, and overlap / min(Ra, Rb)
   Real nx[kCapacity], ny[kCapacity], nz[kCapacity];    // the unit normal, for the lubrication links
 
@@ -87,8 +89,9 @@ struct RecordBatch {
   // a time: x, v, om are n x 3 rows, springs records x kHistoryValues.
   // kNormalLubInForce: the normal lubrication is in the force (explicit
   // steps), a template argument because GCC 12 vectorizes no select on a
-  // loop-invariant condition.
-  template <bool kNormalLubInForce>
+  // loop-invariant condition; kImplicitContact likewise (the implicit-stiff
+  // integrator's law, law::pair_contact_load).
+  template <bool kNormalLubInForce, bool kImplicitContact = false>
   KOKKOS_FORCEINLINE_FUNCTION void solve(int c, const PosReal* x, const Real* v, const Real* om, const Real* mass,
                                          const Real* springs, PosReal L, const PairLawParams& pp, Real dt) {
     const int ia = a[c], ib = b[c];
@@ -112,7 +115,7 @@ struct RecordBatch {
     law::PairLubricationTerms lt;
     lt.normal_in_force = kNormalLubInForce;
     lt.c = lub_c[c];
-    const law::PairContactLoad F = law::pair_contact_load<true>(
+    const law::PairContactLoad F = law::pair_contact_load<true, kImplicitContact>(
         Vec3(n_x, n_y, n_z), ov, Ra_, Rb_, mass[ia], mass[ib], Vec3(v[3 * ia], v[3 * ia + 1], v[3 * ia + 2]),
         Vec3(v[3 * ib], v[3 * ib + 1], v[3 * ib + 2]), Vec3(om[3 * ia], om[3 * ia + 1], om[3 * ia + 2]),
         Vec3(om[3 * ib], om[3 * ib + 1], om[3 * ib + 2]), root, old, lt, pp, js, dt);

@@ -37,6 +37,12 @@ struct PairContactLoad {
   // The restoring part of dF_n/d(overlap) (>= 0), for the implicit-stiff
   // integrator's links (docs/integrators.md); the force itself is as above.
   Real normal_stiffness;
+  // kImplicitContact only (else 0): the normal damping eta_N and the links
+  // of the sticking tangential springs (law::ContactLinks: kT dt + etaT,
+  // kQ dt + etaQ, kR dt + etaR; 0 at a cap), which the implicit solve
+  // applies at the new velocities; force_a and the torques then leave them out.
+  Real normal_damping;
+  Real sliding_link, twisting_link, rolling_link;
 };
 
 // Lever arm of a contact force on a sphere of radius R: the contact point
@@ -48,11 +54,14 @@ KOKKOS_INLINE_FUNCTION Real contact_arm(Real R, Real overlap) { return R - Real(
 
 // n: unit normal from a to b; root: JKR root y = sqrt(a/a0) of this overlap
 // (unused for Hertz). kFull: the whole model (JKR with damping, sliding,
-// twisting and rolling) whatever the switches in pp say. Without a run-time
+// twisting and rolling) whatever the switches in pp say. kImplicitContact:
+// the implicit-stiff integrator's contact (the normal damping and the
+// sticking sliding spring's velocity-linear part go to the links, see
+// PairContactLoad). Without a run-time
 // test of a switch, a loop of calls vectorizes (GCC 12 vectorizes no select
 // on a loop-invariant condition); the caller picks kFull only when every
 // switch is on, and then both instantiations compute the same thing.
-template <bool kFull>
+template <bool kFull, bool kImplicitContact = false>
 KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Real overlap, Real Ra, Real Rb, Real ma,
                                                               Real mb, const Vec3& va, const Vec3& vb, const Vec3& oma,
                                                               const Vec3& omb, Real root, const PairSprings& old,
@@ -82,7 +91,8 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Rea
   if (kFull || pp.damping)
     etaN = adhesive ? normal_damping_coefficient_jkr(pp.damping_prefactor, mstar, js.a0, ec.root, pp.Estar)
                     : normal_damping_coefficient(pp.restitution, mstar, ec.radius, pp.Estar);
-  Fn += etaN * wn;  // -etaN w_n on a, written as a normal component
+  if constexpr (!kImplicitContact) Fn += etaN * wn;  // -etaN w_n on a, written as a normal component
+  ContactLinks links;
   if (kFull || pp.sliding || pp.twisting || pp.rolling) {
     const TangentialCoefficients tc =
         kFull ? tangential_coefficients_jkr(ec.radius, pp.Gstar, etaN, ec.force, js.FC, Rstar, pp.friction,
@@ -92,8 +102,8 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Rea
     // The full model is JKR, where kR = 4 F_C y^3 R* > 0 always (y >= 6^(-1/3)
     // on the stable branch): kFull tests nothing, which would keep the loop
     // from vectorizing.
-    tangential_contact_load<kFull>(tc, TangentialSwitches{pp.sliding, pp.twisting, pp.rolling}, n, wt, oma - omb, old,
-                                   dt, Ft, Ma, springs);
+    tangential_contact_load<kFull, kImplicitContact>(tc, TangentialSwitches{pp.sliding, pp.twisting, pp.rolling}, n, wt, oma - omb, old,
+                                   dt, Ft, Ma, springs, links);
   }
   if (lub.normal_in_force) Fn += lub.c * wn;
   // Tangential forces turn both spheres the same way (arm n x F_t on each).
@@ -103,6 +113,10 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactLoad pair_contact_load(const Vec3& n, Rea
   out.torque_b = arm_b * cross(n, Ft) + Rb * cross(n, lub.tangential) - Ma;
   out.springs = springs;
   out.normal_stiffness = adhesive ? jkr_normal_stiffness(ec.root, js) : hertz_normal_stiffness(ec.radius, pp.Estar);
+  out.normal_damping = kImplicitContact ? etaN : Real(0);
+  out.sliding_link = links.sliding;
+  out.twisting_link = links.twisting;
+  out.rolling_link = links.rolling;
   return out;
 }
 

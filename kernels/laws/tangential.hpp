@@ -94,6 +94,28 @@ KOKKOS_FORCEINLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n,
   return r;
 }
 
+// Sliding for the implicit-stiff integrator (docs/integrators.md): the
+// spring and the Coulomb test as sliding_force, but a contact that sticks
+// returns only its spring force -kT xi (xi at this step's positions) and
+// hands its velocity-linear part to the implicit solve as the link
+// kappa = kT dt + etaT on the slip at the new velocities, so that
+// F = -kT xi - kappa w_t^{n+1} = -kT xi^{n+1} - etaT w_t^{n+1}. A slipping
+// contact keeps its capped force explicit (kappa = 0).
+struct ImplicitSlidingResult {
+  Vec3 force;    // on i: the spring force (sticking) or the capped force (slipping)
+  Vec3 spring;   // updated sliding spring, as sliding_force
+  Real link;     // kappa (N s/m); 0 when slipping
+};
+KOKKOS_FORCEINLINE_FUNCTION ImplicitSlidingResult sliding_force_implicit(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT,
+                                                                         Real etaT, Real Fcrit, Real dt) {
+  const SlidingResult sr = sliding_force(spring_old, n, w_t, kT, etaT, Fcrit, dt);
+  ImplicitSlidingResult r;
+  r.spring = sr.spring;
+  r.force = sr.slipping ? sr.force : -kT * sr.spring;
+  r.link = sr.slipping ? Real(0) : kT * dt + etaT;
+  return r;
+}
+
 struct TwistResult {
   Real moment;  // M: the twisting moment on i is +M n, on j -M n
   Real angle;   // updated twist angle theta_tw (rad), to store
@@ -112,6 +134,25 @@ KOKKOS_FORCEINLINE_FUNCTION TwistResult twisting_moment(Real angle_old, Real ome
     r.moment = r.moment > Real(0) ? cap : -cap;
     r.angle = kQ > Real(0) ? -(r.moment + etaQ * omega_twist) / kQ : Real(0);
   }
+  return r;
+}
+
+// Twisting for the implicit-stiff integrator, as sliding_force_implicit:
+// a moment under its cap returns -kQ theta (theta at this step's
+// positions) and the link kQ dt + etaQ on the new relative spin about n;
+// a capped one stays explicit (link 0).
+struct ImplicitTwistResult {
+  Real moment, angle, link;
+};
+KOKKOS_FORCEINLINE_FUNCTION ImplicitTwistResult twisting_moment_implicit(Real angle_old, Real omega_twist, Real kQ,
+                                                                         Real etaQ, Real Mcap, Real dt) {
+  const TwistResult tr = twisting_moment(angle_old, omega_twist, kQ, etaQ, Mcap, dt);
+  const Real full = -kQ * (angle_old + omega_twist * dt) - etaQ * omega_twist;
+  const bool capped = math::fabs(full) > math::max(Mcap, Real(0));
+  ImplicitTwistResult r;
+  r.angle = tr.angle;
+  r.moment = capped ? tr.moment : -kQ * tr.angle;
+  r.link = capped ? Real(0) : kQ * dt + etaQ;
   return r;
 }
 
@@ -135,6 +176,26 @@ KOKKOS_FORCEINLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Ve
     r.moment = (cap / m) * r.moment;
     r.angle = kR > Real(0) ? Real(-1) / kR * (r.moment + etaR * omega_t) : Vec3();
   }
+  return r;
+}
+
+// Rolling for the implicit-stiff integrator, as sliding_force_implicit: a
+// moment under its cap returns -kR theta and the link kR dt + etaR on the
+// new tangential relative spin; a capped one stays explicit (link 0).
+struct ImplicitRollResult {
+  Vec3 moment, angle;
+  Real link;
+};
+KOKKOS_FORCEINLINE_FUNCTION ImplicitRollResult rolling_moment_implicit(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR,
+                                                                       Real etaR, Real Mcap, Real dt) {
+  const Vec3 angle = project_spring(angle_old, n) + dt * omega_t;
+  const Vec3 full = -kR * angle - etaR * omega_t;
+  const bool capped = detail::scaled_norm(full) > math::max(Mcap, Real(0));
+  const RollResult rr = rolling_moment(angle_old, n, omega_t, kR, etaR, Mcap, dt);
+  ImplicitRollResult r;
+  r.angle = rr.angle;
+  r.moment = capped ? rr.moment : -kR * rr.angle;
+  r.link = capped ? Real(0) : kR * dt + etaR;
   return r;
 }
 
@@ -231,25 +292,56 @@ struct TangentialSwitches {
 // only when every switch is on). A law switched off leaves its spring as it
 // was; rolling also needs a rolling spring (kR > 0: no rolling resistance
 // without adhesion), which a JKR contact always has.
-template <bool kFull>
+// The velocity-linear parts the implicit-stiff integrator takes in its
+// solve (N s/m, N m s): sliding on the slip w_t, twisting on the relative
+// spin about n, rolling on the tangential relative spin. 0: none (capped).
+struct ContactLinks {
+  Real sliding = 0, twisting = 0, rolling = 0;
+};
+
+// kImplicit: the laws of the implicit-stiff integrator (*_implicit above),
+// their links in `links`; otherwise `links` is left as it was.
+template <bool kFull, bool kImplicit = false>
 KOKKOS_FORCEINLINE_FUNCTION void tangential_contact_load(const TangentialCoefficients& tc, TangentialSwitches on,
                                                          const Vec3& n, const Vec3& w_t, const Vec3& dOm,
                                                          const ContactSprings& old, Real dt, Vec3& Ft, Vec3& M,
-                                                         ContactSprings& springs) {
+                                                         ContactSprings& springs, ContactLinks& links) {
   if (kFull || on.sliding) {
-    const SlidingResult sr = sliding_force(old.slide, n, w_t, tc.kT, tc.etaT, tc.Fcrit, dt);
-    Ft += sr.force;
-    springs.slide = sr.spring;
+    if constexpr (kImplicit) {
+      const ImplicitSlidingResult sr = sliding_force_implicit(old.slide, n, w_t, tc.kT, tc.etaT, tc.Fcrit, dt);
+      Ft += sr.force;
+      springs.slide = sr.spring;
+      links.sliding = sr.link;
+    } else {
+      const SlidingResult sr = sliding_force(old.slide, n, w_t, tc.kT, tc.etaT, tc.Fcrit, dt);
+      Ft += sr.force;
+      springs.slide = sr.spring;
+    }
   }
   if (kFull || on.twisting) {
-    const TwistResult tr = twisting_moment(old.twist, dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt);
-    M += tr.moment * n;
-    springs.twist = tr.angle;
+    if constexpr (kImplicit) {
+      const ImplicitTwistResult tr = twisting_moment_implicit(old.twist, dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt);
+      M += tr.moment * n;
+      springs.twist = tr.angle;
+      links.twisting = tr.link;
+    } else {
+      const TwistResult tr = twisting_moment(old.twist, dot(dOm, n), tc.kQ, tc.etaQ, tc.Mtw_cap, dt);
+      M += tr.moment * n;
+      springs.twist = tr.angle;
+    }
   }
   if (kFull || (on.rolling && tc.kR > 0)) {
-    const RollResult rr = rolling_moment(old.roll, n, tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt);
-    M += rr.moment;
-    springs.roll = rr.angle;
+    if constexpr (kImplicit) {
+      const ImplicitRollResult rr =
+          rolling_moment_implicit(old.roll, n, tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt);
+      M += rr.moment;
+      springs.roll = rr.angle;
+      links.rolling = rr.link;
+    } else {
+      const RollResult rr = rolling_moment(old.roll, n, tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt);
+      M += rr.moment;
+      springs.roll = rr.angle;
+    }
   }
 }
 
