@@ -84,18 +84,41 @@ run ref_seed2  "accurate, seed 2"        scene.seed=2
 run old_fast   "fast preset (implicit, dt 4e-10)" \
                time.dt=4e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50
 STIFF="time.integrator=implicit-stiff particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
-for dt in 1e-9 2e-9 4e-9; do
+for dt in 1e-9 2e-9 4e-9 1e-8; do
   run "stiff_dt_$dt" "implicit-stiff + fast knobs, dt $dt" $STIFF time.dt=$dt
 done
-run stiff_dt_2e-9_fs10 "implicit-stiff + fast knobs, dt 2e-9, 10 fluid steps per shear time" \
-    $STIFF time.dt=2e-9 time.fluid_steps_per_shear_time=10
+for dt in 2e-9 4e-9 1e-8; do
+  run "stiff_dt_${dt}_fs10" "implicit-stiff + fast knobs, dt $dt, 10 fluid steps per shear time" \
+      $STIFF time.dt=$dt time.fluid_steps_per_shear_time=10
+done
+# The candidates for `fast`: one more knob on top of 4e-9 s and 10 fluid steps per shear time.
+S4="$STIFF time.dt=4e-9 time.fluid_steps_per_shear_time=10"
+run stiff_dt_4e-9_fs10_tol1e-4 "implicit-stiff, dt 4e-9, fs10, implicit tolerance 1e-4" $S4 time.implicit_tolerance=1e-4
+run stiff_dt_4e-9_fs5_tol1e-4 "implicit-stiff, dt 4e-9, fs5, implicit tolerance 1e-4" \
+    $S4 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=5
+run stiff_dt_1e-9_tol1e-4 "implicit-stiff, dt 1e-9, implicit tolerance 1e-4" $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4
+run stiff_dt_1e-9_fs25_tol1e-4 "implicit-stiff, dt 1e-9, fs25, implicit tolerance 1e-4" \
+    $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25
+run stiff_dt_1e-9_fs5_tol1e-4 "implicit-stiff, dt 1e-9, fs5, implicit tolerance 1e-4" \
+    $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=5
+# The `fast` preset (examples/presets/fast.toml) is stiff_dt_1e-9_fs25_tol1e-4.
+FAST="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25"
+
+# One point with the adhesive lower wall (fouling: n_w, t_f), accurate against fast.
+run ref_adhesive  "accurate, adhesive lower wall"  walls.lower=adhesive
+run fast_adhesive "fast preset, adhesive lower wall" walls.lower=adhesive $FAST
+if [ -f "$OUT/ref_adhesive/cpu_s" ] && [ -f "$OUT/fast_adhesive/cpu_s" ]; then
+  /usr/bin/python3 perf/fouling_point.py "$OUT/ref_adhesive" "$OUT/fast_adhesive" | tee "$OUT/fouling_point.txt"
+fi
 
 # The table (perf/speed_accuracy.py): errors against `ref` (= accurate, also
 # named `base` for the cost ratios), the spread from `ref_seed2`.
 [ -f "$OUT/ref/summary.json" ] && [ -f "$OUT/ref_seed2/summary.json" ] || { echo "references not finished"; exit 0; }
 ln -sfn ref "$OUT/base"
 : > "$OUT/runs.tsv"
-for name in ref ref_seed2 base old_fast stiff_dt_1e-9 stiff_dt_2e-9 stiff_dt_4e-9 stiff_dt_2e-9_fs10; do
+for name in ref ref_seed2 base old_fast stiff_dt_1e-9 stiff_dt_2e-9 stiff_dt_4e-9 stiff_dt_1e-8 \
+            stiff_dt_2e-9_fs10 stiff_dt_4e-9_fs10 stiff_dt_1e-8_fs10 stiff_dt_4e-9_fs10_tol1e-4 \
+            stiff_dt_4e-9_fs5_tol1e-4 stiff_dt_1e-9_tol1e-4 stiff_dt_1e-9_fs25_tol1e-4 stiff_dt_1e-9_fs5_tol1e-4; do
   src=$name; [ "$name" = base ] && src=ref
   [ -f "$OUT/$src/cpu_s" ] || continue
   IFS=$'\t' read -r knob sets < "$OUT/$src/knob"

@@ -105,22 +105,42 @@ run explicit_2e-11  "time.integrator=explicit, dt=2e-11 (short run)" \
 run one_way         "flow.coupling=one-way"          flow.coupling=one-way
 run fs50            "time.fluid_steps_per_shear_time=50"  time.fluid_steps_per_shear_time=50
 run fs200           "time.fluid_steps_per_shear_time=200" time.fluid_steps_per_shear_time=200
-# The implicit-stiff integrator (the stiff normal forces in the implicit
-# solve) with the fast preset's other knobs, at larger steps.
+# The implicit-stiff integrator (the stiff normal forces and the sliding
+# springs in the implicit solve) with the fast preset's other knobs, at
+# larger steps.
 STIFF="time.integrator=implicit-stiff particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
 for dt in 1e-9 2e-9 4e-9 1e-8; do
   run "stiff_dt_$dt" "implicit-stiff + fast knobs, dt=$dt" $STIFF time.dt=$dt
 done
 run stiff_dt_2e-9_fs25 "implicit-stiff + fast knobs, dt=2e-9, 25 fluid steps per shear time" \
     $STIFF time.dt=2e-9 time.fluid_steps_per_shear_time=25
-run stiff_dt_2e-9_fs10 "implicit-stiff + fast knobs, dt=2e-9, 10 fluid steps per shear time" \
-    $STIFF time.dt=2e-9 time.fluid_steps_per_shear_time=10
+for dt in 2e-9 4e-9 1e-8; do
+  run "stiff_dt_${dt}_fs10" "implicit-stiff + fast knobs, dt=$dt, 10 fluid steps per shear time" \
+      $STIFF time.dt=$dt time.fluid_steps_per_shear_time=10
+done
+# One more knob on top of 4e-9 s and 10 fluid steps per shear time.
+S4="$STIFF time.dt=4e-9 time.fluid_steps_per_shear_time=10"
+run stiff_dt_4e-9_fs10_skin0.3 "implicit-stiff, dt=4e-9, fs10, skin 0.3" $S4 time.skin=0.3
+run stiff_dt_4e-9_fs10_tol1e-4 "implicit-stiff, dt=4e-9, fs10, implicit tolerance 1e-4" $S4 time.implicit_tolerance=1e-4
+run stiff_dt_4e-9_fs5 "implicit-stiff, dt=4e-9, 5 fluid steps per shear time" $S4 time.fluid_steps_per_shear_time=5
+run stiff_dt_4e-9_fs5_tol1e-4 "implicit-stiff, dt=4e-9, fs5, implicit tolerance 1e-4" \
+    $S4 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=5
+run stiff_dt_1e-9_tol1e-4 "implicit-stiff, dt=1e-9, implicit tolerance 1e-4" $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4
+run stiff_dt_1e-9_fs25_tol1e-4 "implicit-stiff, dt=1e-9, fs25, implicit tolerance 1e-4" \
+    $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25
+for dt in 1e-9 2e-9; do
+  run "stiff_dt_${dt}_fs5_tol1e-4" "implicit-stiff, dt=$dt, fs5, implicit tolerance 1e-4" \
+      $STIFF time.dt=$dt time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=5
+done
+run stiff_dt_6e-9_fs10 "implicit-stiff, dt=6e-9, fs10" $STIFF time.dt=6e-9 time.fluid_steps_per_shear_time=10
 run implicit_dt_1e-9 "implicit (stiff forces explicit) + fast knobs, dt=1e-9" \
     particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50 time.dt=1e-9
 # The presets (examples/presets/): `base` is accurate's numerics on the study scene.
-FAST="time.dt=4e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
+FAST="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25"
 FAST_ONE_WAY="flow.coupling=one-way time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-6"
+OLD_FAST="time.dt=4e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
 run preset_fast         "preset fast"          $FAST
+run old_fast            "the earlier fast preset (implicit, dt=4e-10)" $OLD_FAST
 run preset_fast_one_way "preset fast_one_way"  $FAST_ONE_WAY
 # Precision: the same knobs with a single-precision build (Real = float for the
 # particle and fluid state; positions absolute) and a mixed one (positions in
@@ -147,7 +167,7 @@ fi
 if [ "${RATIO_REPS:-3}" -gt 0 ]; then
   : > "$OUT/ratios.tsv"
   for rep in $(seq "${RATIO_REPS:-3}"); do
-    for spec in "base|" "preset_fast|$FAST" "preset_fast_one_way|$FAST_ONE_WAY"; do
+    for spec in "base|" "preset_fast|$FAST" "preset_fast_one_way|$FAST_ONE_WAY" "old_fast|$OLD_FAST"; do
       name=${spec%%|*}
       sets=()
       for s in ${spec#*|}; do sets+=(--set "$s"); done

@@ -24,10 +24,10 @@ using coagflow::testing::TestSystem;
 
 namespace {
 
-// The `fast` preset's step, 40 times the paper's: twice the period of the
-// hydration wall (2.03e-9 s), whose stiffness k0 = pi R F0 = 79 N/m the
-// implicit integrator takes explicitly; the implicit-stiff one takes it in
-// the solve.
+// Four times the `fast` preset's step and 40 times the paper's: twice the
+// period of the hydration wall (2.03e-9 s), whose stiffness k0 = pi R F0 =
+// 79 N/m the implicit integrator takes explicitly; the implicit-stiff one
+// takes it in the solve.
 constexpr double kLargeStep = 4e-9;
 
 StepperOptions stiff(double dt, Integrator integ = Integrator::ImplicitStiff) {
