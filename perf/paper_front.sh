@@ -99,10 +99,13 @@ run stiff_dt_4e-9_fs5_tol1e-4 "implicit-stiff, dt 4e-9, fs5, implicit tolerance 
 run stiff_dt_1e-9_tol1e-4 "implicit-stiff, dt 1e-9, implicit tolerance 1e-4" $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4
 run stiff_dt_1e-9_fs25_tol1e-4 "implicit-stiff, dt 1e-9, fs25, implicit tolerance 1e-4" \
     $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25
+run stiff_dt_1e-9_fs10_tol1e-4 "implicit-stiff, dt 1e-9, fs10, implicit tolerance 1e-4" \
+    $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=10
 run stiff_dt_1e-9_fs5_tol1e-4 "implicit-stiff, dt 1e-9, fs5, implicit tolerance 1e-4" \
     $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=5
 # The `fast` preset (examples/presets/fast.toml) is stiff_dt_1e-9_fs25_tol1e-4.
 FAST="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25"
+run preset_fast "fast preset, a second run (idle machine)" $FAST
 
 # One point with the adhesive lower wall (fouling: n_w, t_f), accurate against fast.
 run ref_adhesive  "accurate, adhesive lower wall"  walls.lower=adhesive
@@ -118,7 +121,7 @@ ln -sfn ref "$OUT/base"
 : > "$OUT/runs.tsv"
 for name in ref ref_seed2 base old_fast stiff_dt_1e-9 stiff_dt_2e-9 stiff_dt_4e-9 stiff_dt_1e-8 \
             stiff_dt_2e-9_fs10 stiff_dt_4e-9_fs10 stiff_dt_1e-8_fs10 stiff_dt_4e-9_fs10_tol1e-4 \
-            stiff_dt_4e-9_fs5_tol1e-4 stiff_dt_1e-9_tol1e-4 stiff_dt_1e-9_fs25_tol1e-4 stiff_dt_1e-9_fs5_tol1e-4; do
+            stiff_dt_4e-9_fs5_tol1e-4 stiff_dt_1e-9_tol1e-4 stiff_dt_1e-9_fs25_tol1e-4 stiff_dt_1e-9_fs10_tol1e-4 stiff_dt_1e-9_fs5_tol1e-4 preset_fast; do
   src=$name; [ "$name" = base ] && src=ref
   [ -f "$OUT/$src/cpu_s" ] || continue
   IFS=$'\t' read -r knob sets < "$OUT/$src/knob"
