@@ -67,9 +67,14 @@ void ImplicitHydrodynamics::apply_coupled(const Particles& P, const NeighborList
         A.has_contact_links(i) = A.touches_contact_links(i);
         A.inv_radius(i) = Real(1) / A.radius(i);
       });
+  const int n = P.n;
   Kokkos::parallel_for(
-      "coagflow::implicit_apply_coupled", Kokkos::RangePolicy<ExecSpace>(0, 2 * P.n),
-      KOKKOS_LAMBDA(int i) { store3(out, i, A.row(i, in)); });
+      "coagflow::implicit_apply_coupled", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+        Vec3 t, r;
+        A.particle_rows(i, in, t, r);
+        store3(out, i, t);
+        store3(out, n + i, r);
+      });
 }
 
 void ImplicitHydrodynamics::ensure_rows(int rows) {
@@ -154,13 +159,40 @@ struct SetupSums {
   double bb = 0;
 };
 
+// The reduction both setups share: active links and b.b.
+struct SetupReduction {
+  using value_type = SetupSums;
+  KOKKOS_INLINE_FUNCTION void init(SetupSums& s) const { s = SetupSums(); }
+  KOKKOS_INLINE_FUNCTION void join(COAGFLOW_JOIN_VOLATILE SetupSums& dst,
+                                   const COAGFLOW_JOIN_VOLATILE SetupSums& src) const {
+    dst.links += src.links;
+    dst.bb += src.bb;
+  }
+};
+
+// B += c n n^T, and B += c (I - n n^T).
+KOKKOS_FORCEINLINE_FUNCTION void add_normal(Block3& B, Real c, const Vec3& nk) {
+  B.xx += c * nk.x * nk.x; B.yy += c * nk.y * nk.y; B.zz += c * nk.z * nk.z;
+  B.xy += c * nk.x * nk.y; B.xz += c * nk.x * nk.z; B.yz += c * nk.y * nk.z;
+}
+KOKKOS_FORCEINLINE_FUNCTION void add_tangential(Block3& B, Real c, const Vec3& nk) {
+  B.xx += c * (Real(1) - nk.x * nk.x); B.yy += c * (Real(1) - nk.y * nk.y); B.zz += c * (Real(1) - nk.z * nk.z);
+  B.xy -= c * nk.x * nk.y; B.xz -= c * nk.x * nk.z; B.yz -= c * nk.y * nk.z;
+}
+// Row `row` of D: the inverse of the SPD block B.
+template <class Blocks>
+KOKKOS_FORCEINLINE_FUNCTION void store_inverse(const Blocks& D, int row, const Block3& B) {
+  const Block3 Di = inverse_of_spd(B);
+  D(row, 0) = Di.xx; D(row, 1) = Di.yy; D(row, 2) = Di.zz;
+  D(row, 3) = Di.xy; D(row, 4) = Di.xz; D(row, 5) = Di.yz;
+}
+
 // Right-hand side, the inverse diagonal blocks and the rotation update, in
 // blocks of kParticleBlock particles: in the host layout a whole block without
 // pair links under the prescribed flow takes setup_lanes, any other one
 // particle at a time, with the same arithmetic (adding a zero link changes
 // no bit) and b.b summed in the same order.
-struct ImplicitSetup {
-  using value_type = SetupSums;
+struct ImplicitSetup : SetupReduction {
   static constexpr int kBlock = kParticleBlock;
   ResistanceOperator A;
   PosView x;
@@ -172,13 +204,6 @@ struct ImplicitSetup {
   bool vector_lanes = true;
 
   int call_count() const { return (n + kBlock - 1) / kBlock; }
-
-  KOKKOS_INLINE_FUNCTION void init(SetupSums& s) const { s = SetupSums(); }
-  KOKKOS_INLINE_FUNCTION void join(COAGFLOW_JOIN_VOLATILE SetupSums& dst,
-                                   const COAGFLOW_JOIN_VOLATILE SetupSums& src) const {
-    dst.links += src.links;
-    dst.bb += src.bb;
-  }
 
   KOKKOS_INLINE_FUNCTION void operator()(int call, SetupSums& s) const {
     const int i0 = call * kBlock, i1 = math::min(i0 + kBlock, n);
@@ -213,14 +238,10 @@ struct ImplicitSetup {
       const Real c = A.c(k);
       if (c == Real(0)) continue;
       ++s.links;
-      const Vec3 nk = load3(A.n, k);
-      Ai.xx += c * nk.x * nk.x; Ai.yy += c * nk.y * nk.y; Ai.zz += c * nk.z * nk.z;
-      Ai.xy += c * nk.x * nk.y; Ai.xz += c * nk.x * nk.z; Ai.yz += c * nk.y * nk.z;
+      add_normal(Ai, c, load3(A.n, k));
     }
     Ai.yy += A.c_lower(i) + A.c_upper(i);
-    const Block3 Di = inverse_of_spd(Ai);
-    D(i, 0) = Di.xx; D(i, 1) = Di.yy; D(i, 2) = Di.zz;
-    D(i, 3) = Di.xy; D(i, 4) = Di.xz; D(i, 5) = Di.yz;
+    store_inverse(D, i, Ai);
     const Real cr = law::rotational_drag_coefficient(A.viscosity, Ri);
     store3(om, i, rotation_update(inertia(i) / A.dt, cr, load3(om, i), load3(T, i), flow.vort(i)));
   }
@@ -232,31 +253,12 @@ struct ImplicitSetup {
 // (I/dt + c_r)/R^2 + kappa alpha^2 P_t per link). The blocks leave out the
 // coupling of a particle's own v and W (skew, kappa alpha [n]x per link):
 // block-Jacobi with two 3x3 blocks, exact without links.
-struct CoupledSetup {
-  using value_type = SetupSums;
+struct CoupledSetup : SetupReduction {
   ResistanceOperator A;  // A.has_contact_links: written here
   PosView x;
   VecView v, om, F, T, rhs, u;
   Kokkos::View<Real* [6], Kokkos::LayoutRight, MemSpace> D;
   FlowAtParticles flow;
-
-  KOKKOS_FORCEINLINE_FUNCTION static void add_tangential(Block3& B, Real c, const Vec3& nk) {
-    // c (I - n n^T)
-    B.xx += c * (Real(1) - nk.x * nk.x); B.yy += c * (Real(1) - nk.y * nk.y); B.zz += c * (Real(1) - nk.z * nk.z);
-    B.xy -= c * nk.x * nk.y; B.xz -= c * nk.x * nk.z; B.yz -= c * nk.y * nk.z;
-  }
-  KOKKOS_FORCEINLINE_FUNCTION void store_block(int row, const Block3& B) const {
-    const Block3 Di = inverse_of_spd(B);
-    D(row, 0) = Di.xx; D(row, 1) = Di.yy; D(row, 2) = Di.zz;
-    D(row, 3) = Di.xy; D(row, 4) = Di.xz; D(row, 5) = Di.yz;
-  }
-
-  KOKKOS_INLINE_FUNCTION void init(SetupSums& s) const { s = SetupSums(); }
-  KOKKOS_INLINE_FUNCTION void join(COAGFLOW_JOIN_VOLATILE SetupSums& dst,
-                                   const COAGFLOW_JOIN_VOLATILE SetupSums& src) const {
-    dst.links += src.links;
-    dst.bb += src.bb;
-  }
 
   KOKKOS_INLINE_FUNCTION void operator()(int i, SetupSums& s) const {
     const int n = A.particles;
@@ -278,24 +280,19 @@ struct CoupledSetup {
     const Real rot_diag = (I_dt + cr) / (Ri * Ri);
     Block3 Br{rot_diag, rot_diag, rot_diag, 0, 0, 0};
     const Real inv_R2 = Real(1) / (Ri * Ri);
-    int contact_links = A.wall_contact(i) != 0;
     for (int k = A.offsets(i); k < A.offsets(i + 1); ++k) {
       const Real c = A.c(k), kk = A.kappa(k), kq = A.spin(k, 0), kr = A.spin(k, 1);
       if (c == Real(0) && kk == Real(0) && kq == Real(0) && kr == Real(0)) continue;
       ++s.links;
-      contact_links |= kk != Real(0) || kq != Real(0) || kr != Real(0);
       const Vec3 nk = load3(A.n, k);
-      Bt.xx += c * nk.x * nk.x; Bt.yy += c * nk.y * nk.y; Bt.zz += c * nk.z * nk.z;
-      Bt.xy += c * nk.x * nk.y; Bt.xz += c * nk.x * nk.z; Bt.yz += c * nk.y * nk.z;
+      add_normal(Bt, c, nk);
       if (kk != Real(0)) {
         add_tangential(Bt, kk, nk);
         const Real alpha = A.arm(k, 0);
         add_tangential(Br, kk * alpha * alpha, nk);
       }
       // kQ n n^T + kR P_t over R^2
-      const Real q = kq * inv_R2;
-      Br.xx += q * nk.x * nk.x; Br.yy += q * nk.y * nk.y; Br.zz += q * nk.z * nk.z;
-      Br.xy += q * nk.x * nk.y; Br.xz += q * nk.x * nk.z; Br.yz += q * nk.y * nk.z;
+      add_normal(Br, kq * inv_R2, nk);
       add_tangential(Br, kr * inv_R2, nk);
     }
     Bt.yy += A.c_lower(i) + A.c_upper(i);
@@ -312,9 +309,9 @@ struct CoupledSetup {
       Br.yy += A.twisting_wall(i) * inv_R2;
       Br.zz += A.rolling_wall(i) * inv_R2;
     }
-    store_block(i, Bt);
-    store_block(n + i, Br);
-    A.has_contact_links(i) = contact_links;
+    store_inverse(D, i, Bt);
+    store_inverse(D, n + i, Br);
+    A.has_contact_links(i) = A.touches_contact_links(i);
     A.inv_radius(i) = Real(1) / Ri;
   }
 };

@@ -87,13 +87,10 @@ struct ResistanceOperator {
     return f;
   }
 
+  // Row i of the translational system (not `coupled`: that one goes by
+  // particle_rows).
   template <class Vectors>
   KOKKOS_INLINE_FUNCTION Vec3 row(int i, const Vectors& in) const {
-    if (coupled) {
-      Vec3 t, r;
-      particle_rows(i < particles ? i : i - particles, in, t, r);
-      return i < particles ? t : r;
-    }
     return (mass(i) / dt + law::stokes_drag_coefficient(viscosity, radius(i))) * at(in, i) - link_force(i, in);
   }
 

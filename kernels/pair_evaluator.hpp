@@ -368,16 +368,15 @@ struct PairEvaluator {
     links.sliding(k) = links.sliding(kb) = L.sliding_link;
     links.spin(k, 0) = links.spin(kb, 0) = L.twisting_link;
     links.spin(k, 1) = links.spin(kb, 1) = L.rolling_link;
-    if (L.twisting_link > Real(0) || L.rolling_link > Real(0)) {
+    if (L.sliding_link > Real(0)) {
+      const Real arm_a = law::contact_arm(Ra, overlap) / Ra, arm_b = law::contact_arm(Rb, overlap) / Rb;
+      links.arm(k, 0) = arm_a; links.arm(k, 1) = arm_b;
+      links.arm(kb, 0) = arm_b; links.arm(kb, 1) = arm_a;
+    }
+    if (L.sliding_link > Real(0) || L.twisting_link > Real(0) || L.rolling_link > Real(0)) {
       store3(links.normal, k, n);
       store3(links.normal, kb, n);
     }
-    if (!(L.sliding_link > Real(0))) return;
-    const Real arm_a = law::contact_arm(Ra, overlap) / Ra, arm_b = law::contact_arm(Rb, overlap) / Rb;
-    links.arm(k, 0) = arm_a; links.arm(k, 1) = arm_b;
-    links.arm(kb, 0) = arm_b; links.arm(kb, 1) = arm_a;
-    store3(links.normal, k, n);
-    store3(links.normal, kb, n);
   }
 
   // A contact's springs: its record (record >= 0) or a's slot.

@@ -119,6 +119,7 @@ KOKKOS_FORCEINLINE_FUNCTION ImplicitSlidingResult sliding_force_implicit(Vec3 sp
 struct TwistResult {
   Real moment;  // M: the twisting moment on i is +M n, on j -M n
   Real angle;   // updated twist angle theta_tw (rad), to store
+  bool capped;  // the cap was active this step
 };
 
 // Twisting: theta += omega_twist dt with omega_twist = (W_i - W_j).n;
@@ -130,7 +131,8 @@ KOKKOS_FORCEINLINE_FUNCTION TwistResult twisting_moment(Real angle_old, Real ome
   r.angle = angle_old + omega_twist * dt;
   r.moment = -kQ * r.angle - etaQ * omega_twist;
   const Real cap = math::max(Mcap, Real(0));
-  if (math::fabs(r.moment) > cap) {
+  r.capped = math::fabs(r.moment) > cap;
+  if (r.capped) {
     r.moment = r.moment > Real(0) ? cap : -cap;
     r.angle = kQ > Real(0) ? -(r.moment + etaQ * omega_twist) / kQ : Real(0);
   }
@@ -147,18 +149,17 @@ struct ImplicitTwistResult {
 KOKKOS_FORCEINLINE_FUNCTION ImplicitTwistResult twisting_moment_implicit(Real angle_old, Real omega_twist, Real kQ,
                                                                          Real etaQ, Real Mcap, Real dt) {
   const TwistResult tr = twisting_moment(angle_old, omega_twist, kQ, etaQ, Mcap, dt);
-  const Real full = -kQ * (angle_old + omega_twist * dt) - etaQ * omega_twist;
-  const bool capped = math::fabs(full) > math::max(Mcap, Real(0));
   ImplicitTwistResult r;
   r.angle = tr.angle;
-  r.moment = capped ? tr.moment : -kQ * tr.angle;
-  r.link = capped ? Real(0) : kQ * dt + etaQ;
+  r.moment = tr.capped ? tr.moment : -kQ * tr.angle;
+  r.link = tr.capped ? Real(0) : kQ * dt + etaQ;
   return r;
 }
 
 struct RollResult {
   Vec3 moment;  // on i (tangential); -moment on j
   Vec3 angle;   // updated rolling angle vector theta_R (rad), to store
+  bool capped;  // the cap was active this step
 };
 
 // Rolling: theta = project(theta_old) + omega_t dt with omega_t the tangential
@@ -172,7 +173,8 @@ KOKKOS_FORCEINLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Ve
   r.moment = -kR * r.angle - etaR * omega_t;
   const Real m = detail::scaled_norm(r.moment);
   const Real cap = math::max(Mcap, Real(0));
-  if (m > cap) {
+  r.capped = m > cap;
+  if (r.capped) {
     r.moment = (cap / m) * r.moment;
     r.angle = kR > Real(0) ? Real(-1) / kR * (r.moment + etaR * omega_t) : Vec3();
   }
@@ -188,14 +190,11 @@ struct ImplicitRollResult {
 };
 KOKKOS_FORCEINLINE_FUNCTION ImplicitRollResult rolling_moment_implicit(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR,
                                                                        Real etaR, Real Mcap, Real dt) {
-  const Vec3 angle = project_spring(angle_old, n) + dt * omega_t;
-  const Vec3 full = -kR * angle - etaR * omega_t;
-  const bool capped = detail::scaled_norm(full) > math::max(Mcap, Real(0));
   const RollResult rr = rolling_moment(angle_old, n, omega_t, kR, etaR, Mcap, dt);
   ImplicitRollResult r;
   r.angle = rr.angle;
-  r.moment = capped ? rr.moment : -kR * rr.angle;
-  r.link = capped ? Real(0) : kR * dt + etaR;
+  r.moment = rr.capped ? rr.moment : -kR * rr.angle;
+  r.link = rr.capped ? Real(0) : kR * dt + etaR;
   return r;
 }
 
