@@ -62,6 +62,7 @@ Simulation::Simulation(const Scene& scene, RunOptions opt) : scene_(scene), opt_
   if (const char* kill = std::getenv("COAGFLOW_TEST_KILL_AT_STEP")) kill_at_step_ = std::atoll(kill);
   labels_ = IntView("coagflow::cluster_label", P_.n);
   wall_attached_ = IntView("coagflow::wall_attached", P_.n);
+  cluster_scratch_ = IntView("coagflow::cluster_scratch", P_.n);
   flow_.prescribed = true;
   flow_.shear_rate = scene_.flow.shear_rate;
   if (scene_.flow.coupling == "two-way") fluid_ = std::make_unique<TwoWayCoupling>(scene_, L_, P_, flow_);
@@ -201,6 +202,7 @@ void Simulation::advance_batch(const RunSchedule& schedule) {
   stepper_->advance(static_cast<int>(k), flow_, [&](const StepStats& st) {
     last_ = st;
     sample_wall_force(st.upper_wall_force_x);
+    check_crossings();
   });
   kill_if_asked();
 }
@@ -210,6 +212,7 @@ void Simulation::advance_fluid_step(const RunSchedule& schedule) {
     if (schedule.sort_due(stepper_->steps())) sort_particles();
     fluid_->interpolate(P_, flow_);
     last_ = stepper_->step(flow_);
+    check_crossings();
     kill_if_asked();
     // Reaction on the fluid: the drag at the end-of-step velocity, averaged over the sub-steps.
     const double drag_moment = fluid_->add_step_drag(P_, ip_.viscosity, flow_);

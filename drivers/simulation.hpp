@@ -15,6 +15,7 @@
 #include "core/particles.hpp"
 #include "core/scene/scene.hpp"
 #include "drivers/bulk_stress.hpp"
+#include "drivers/characteristic_times.hpp"
 #include "drivers/momentum_balance.hpp"
 #include "drivers/run_schedule.hpp"
 #include "drivers/time_stepper.hpp"
@@ -36,7 +37,7 @@ struct RunOptions {
 
 // Characteristic times and running statistics, kept in the checkpoint.
 struct RunStatistics {
-  double t_c_third = -1, t_c_hundredth = -1, t_f_third = -1, t_f_hundredth = -1;  // s; -1 = not reached
+  CharacteristicTimes times;
   double next_output_t = 0, next_snapshot_t = 0;
   long long start_step = 0;  // step the run (or its resume) started at
   double eta_force_sum = 0;  // sum of upper-wall x-forces since the last output row
@@ -85,6 +86,10 @@ class Simulation {
   void print_progress(const RunSchedule& schedule, double elapsed_s) const;
   // One sample of the upper wall's x-force (particles and fluid), for eta_r_window.
   void sample_wall_force(double force_x);
+  // After a particle step: n_p (and with the adhesive lower wall n_w)
+  // against the thresholds of t_c and t_f, every output.crossing_check_steps
+  // steps while a time is still open.
+  void check_crossings();
   void write_snapshot();
   void write_checkpoint();
   void restore_checkpoint();
@@ -102,6 +107,7 @@ class Simulation {
   std::unique_ptr<TwoWayCoupling> fluid_;  // two-way only
   FlowAtParticles flow_;
   IntView labels_, wall_attached_;
+  IntView cluster_scratch_;  // per-particle scratch of check_crossings
   std::unique_ptr<io::SnapshotWriter> snapshots_;
   std::unique_ptr<io::TimeseriesWriter> series_;
   RunStatistics stats_;

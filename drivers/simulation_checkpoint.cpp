@@ -64,10 +64,10 @@ void Simulation::write_checkpoint() {
     d.real_arrays["fluid/phi_prev"] = st.phi_prev;
     d.scalars["fluid/volume_fraction_set"] = st.volume_fraction_set ? 1 : 0;
   }
-  d.scalars["stats/t_c_third"] = stats_.t_c_third;
-  d.scalars["stats/t_c_hundredth"] = stats_.t_c_hundredth;
-  d.scalars["stats/t_f_third"] = stats_.t_f_third;
-  d.scalars["stats/t_f_hundredth"] = stats_.t_f_hundredth;
+  d.scalars["stats/t_c_third"] = stats_.times.t_c_third;
+  d.scalars["stats/t_c_hundredth"] = stats_.times.t_c_hundredth;
+  d.scalars["stats/t_f_third"] = stats_.times.t_f_third;
+  d.scalars["stats/t_f_hundredth"] = stats_.times.t_f_hundredth;
   d.scalars["stats/next_output_t"] = stats_.next_output_t;
   d.scalars["stats/next_snapshot_t"] = stats_.next_snapshot_t;
   d.scalars["stats/eta_force_sum"] = stats_.eta_force_sum;
@@ -163,10 +163,10 @@ void Simulation::restore_checkpoint() {
     fluid_->solver().set_state(st);
     fluid_->interpolate(P_, flow_);
   }
-  stats_.t_c_third = d.scalars.at("stats/t_c_third");
-  stats_.t_c_hundredth = d.scalars.at("stats/t_c_hundredth");
-  stats_.t_f_third = d.scalars.at("stats/t_f_third");
-  stats_.t_f_hundredth = d.scalars.at("stats/t_f_hundredth");
+  stats_.times.t_c_third = d.scalars.at("stats/t_c_third");
+  stats_.times.t_c_hundredth = d.scalars.at("stats/t_c_hundredth");
+  stats_.times.t_f_third = d.scalars.at("stats/t_f_third");
+  stats_.times.t_f_hundredth = d.scalars.at("stats/t_f_hundredth");
   stats_.next_output_t = d.scalars.at("stats/next_output_t");
   stats_.next_snapshot_t = d.scalars.at("stats/next_snapshot_t");
   stats_.eta_force_sum = d.scalars.at("stats/eta_force_sum");

@@ -16,6 +16,7 @@
 #include "drivers/timeseries_writer.hpp"
 #include "drivers/version.hpp"
 #include "fluid/navier_stokes.hpp"
+#include "kernels/cluster_counts.hpp"
 
 namespace coagflow {
 
@@ -39,13 +40,8 @@ void Simulation::output_row(double steps_per_s) {
   const ClusterSummary cs = analyse_clusters(P_, C_, Box{Real(L_)}, labels_, wall_attached_);
   const int N = P_.n;
   const double t = time();
-  auto record = [&](double& slot, int value, double crit) {
-    if (slot < 0 && value >= crit) slot = t;
-  };
-  record(stats_.t_c_third, cs.n_p, N / 3.0);
-  record(stats_.t_c_hundredth, cs.n_p, N / 100.0);
-  record(stats_.t_f_third, cs.n_w, N / 3.0);
-  record(stats_.t_f_hundredth, cs.n_w, N / 100.0);
+  stats_.times.record_n_p(t, N, cs.n_p);
+  stats_.times.record_n_w(t, N, cs.n_w);
   // Kinetic energy and largest speed.
   auto v = P_.v;
   auto om = P_.omega;
@@ -121,6 +117,15 @@ void Simulation::output_row(double steps_per_s) {
   rows_.push_back(row);
 }
 
+void Simulation::check_crossings() {
+  const int every = scene_.output.crossing_check_steps;
+  if (every <= 0 || stepper_->steps() % every != 0) return;
+  // Only the adhesive lower wall holds particles (n_w = 0 otherwise).
+  const bool n_w_open = scene_.walls.lower == "adhesive" && stats_.times.n_w_pending();
+  if (stats_.times.n_p_pending()) stats_.times.record_n_p(time(), P_.n, count_particles_in_clusters(C_, P_.n));
+  if (n_w_open) stats_.times.record_n_w(time(), P_.n, count_wall_attached(C_, P_.n, labels_, cluster_scratch_));
+}
+
 void Simulation::write_snapshot() {
   analyse_clusters(P_, C_, Box{Real(L_)}, labels_, wall_attached_);
   io::SnapshotFrame f;
@@ -162,10 +167,16 @@ void Simulation::write_summary(double wall_time_s, const std::string& status) {
   auto time_or_null = [](double t) { return t < 0 ? json(nullptr) : json(t); };
   auto tgp_or_null = [&](double t) { return t < 0 ? json(nullptr) : json(t * G * phi); };
   json j;
-  j["t_c"] = {{"N/3", time_or_null(stats_.t_c_third)}, {"N/100", time_or_null(stats_.t_c_hundredth)}};
-  j["t_f"] = {{"N/3", time_or_null(stats_.t_f_third)}, {"N/100", time_or_null(stats_.t_f_hundredth)}};
-  j["tGphi_c"] = {{"N/3", tgp_or_null(stats_.t_c_third)}, {"N/100", tgp_or_null(stats_.t_c_hundredth)}};
-  j["tGphi_f"] = {{"N/3", tgp_or_null(stats_.t_f_third)}, {"N/100", tgp_or_null(stats_.t_f_hundredth)}};
+  j["t_c"] = {{"N/3", time_or_null(stats_.times.t_c_third)}, {"N/100", time_or_null(stats_.times.t_c_hundredth)}};
+  j["t_f"] = {{"N/3", time_or_null(stats_.times.t_f_third)}, {"N/100", time_or_null(stats_.times.t_f_hundredth)}};
+  j["tGphi_c"] = {{"N/3", tgp_or_null(stats_.times.t_c_third)}, {"N/100", tgp_or_null(stats_.times.t_c_hundredth)}};
+  j["tGphi_f"] = {{"N/3", tgp_or_null(stats_.times.t_f_third)}, {"N/100", tgp_or_null(stats_.times.t_f_hundredth)}};
+  // The same times as particle steps (t = step dt), resolved to crossing_check_steps.
+  auto step_or_null = [&](double t) { return t < 0 ? json(nullptr) : json(std::llround(t / scene_.time.dt)); };
+  j["crossing_step"] = {
+      {"n_p", {{"N/3", step_or_null(stats_.times.t_c_third)}, {"N/100", step_or_null(stats_.times.t_c_hundredth)}}},
+      {"n_w", {{"N/3", step_or_null(stats_.times.t_f_third)}, {"N/100", step_or_null(stats_.times.t_f_hundredth)}}}};
+  j["crossing_check_steps"] = scene_.output.crossing_check_steps;
   // Steady state: mean and standard deviation over the last steady_window of the run's rows.
   json steady;
   double t_end = rows_.empty() ? 0 : rows_.back()[1];

@@ -1,6 +1,7 @@
 // Cluster labelling (kernels/cluster_labels.hpp) against a host BFS on random
 // graphs, long chains and isolated nodes; image shifts against a random walk
-// that wraps the periodic box many times.
+// that wraps the periodic box many times; the counts n_p and n_w
+// (kernels/cluster_counts.hpp) against the BFS clusters.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "core/contacts.hpp"
+#include "kernels/cluster_counts.hpp"
 #include "kernels/cluster_labels.hpp"
 
 using namespace coagflow;
@@ -170,6 +172,45 @@ TEST(ClusterLabels, DegreeCapIsHonouredAndFullTablesWork) {
     for (int j = i + 1; j < 117; ++j) g.add(i, j);
   for (int i = 0; i < 200; ++i) EXPECT_LE(g.degree(i), kMaxContacts);
   EXPECT_EQ(device_labels(g), bfs_labels(g));
+}
+
+TEST(ClusterCounts, ParticlesInClustersAndOnTheWallMatchTheBfsClusters) {
+  // Sparse to dense graphs, a few particles in wall contact each: n_p counts
+  // the members of clusters of two or more, n_w the members of clusters
+  // with a wall contact (a lone particle on the wall included).
+  for (double degree : {0.0, 0.3, 1.0, 3.0}) {
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      const int n = 3000;
+      const HostGraph g = random_graph(n, degree, 2, 50, seed + unsigned(100 * degree));
+      std::mt19937 rng(seed);
+      std::vector<int> on_wall(n, 0);
+      for (int k = 0; k < 20; ++k) on_wall[rng() % n] = 1;
+      const std::vector<int> label = bfs_labels(g);
+      std::vector<int> size(n, 0), wall(n, 0);
+      for (int i = 0; i < n; ++i) {
+        ++size[label[i]];
+        wall[label[i]] |= on_wall[i];
+      }
+      int n_p = 0, n_w = 0;
+      for (int i = 0; i < n; ++i) {
+        n_p += size[label[i]] >= 2;
+        n_w += wall[label[i]];
+      }
+      ContactStore C = to_store(g);
+      auto w = Kokkos::create_mirror_view(C.wall_contact);
+      for (int i = 0; i < n; ++i) w(i) = on_wall[i];
+      Kokkos::deep_copy(C.wall_contact, w);
+      IntView labels("labels", n), scratch("scratch", n);
+      EXPECT_EQ(count_particles_in_clusters(C, n), n_p) << "degree " << degree << " seed " << seed;
+      EXPECT_EQ(count_wall_attached(C, n, labels, scratch), n_w) << "degree " << degree << " seed " << seed;
+      if (degree == 0.0) {
+        EXPECT_EQ(n_p, 100);  // the two chains of 50 only
+      }
+      if (degree == 3.0) {
+        EXPECT_GT(n_w, 100);  // the giant cluster touches the wall
+      }
+    }
+  }
 }
 
 TEST(ClusterLabels, ImagesFollowAWalkThatWrapsTheBoxManyTimes) {

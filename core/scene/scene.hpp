@@ -92,6 +92,7 @@ struct OutputSection {
   double checkpoint_interval_s = 600;    // output.checkpoint_interval_s, wall-clock s
   bool progress = true;                  // output.progress, progress line on a terminal
   double steady_window = 0.3;            // output.steady_window, last fraction of the run used for steady-state means
+  int crossing_check_steps = 10;         // output.crossing_check_steps; n_p, n_w against N/100, N/3 every N particle steps, 0 = at output rows only
 };
 
 struct Scene {

@@ -108,6 +108,7 @@ const Key kKeys[] = {
     {"output", "checkpoint_interval_s", Kind::Real, COAGFLOW_FIELD(output, checkpoint_interval_s), "wall-clock s"},
     {"output", "progress", Kind::Bool, COAGFLOW_FIELD(output, progress), "progress line on a terminal"},
     {"output", "steady_window", Kind::Real, COAGFLOW_FIELD(output, steady_window), "last fraction for steady means"},
+    {"output", "crossing_check_steps", Kind::Int, COAGFLOW_FIELD(output, crossing_check_steps), "t_c, t_f resolution in steps, 0 = rows"},
 };
 
 #undef COAGFLOW_FIELD
@@ -685,6 +686,8 @@ void validate(const Scene& s, const Context& ctx) {
   c.real(o.snapshot_interval_tGphi > 0, "output.snapshot_interval_tGphi", o.snapshot_interval_tGphi, "must be > 0");
   c.real(o.checkpoint_interval_s > 0, "output.checkpoint_interval_s", o.checkpoint_interval_s, "must be > 0 s");
   c.real(o.steady_window > 0 && o.steady_window <= 1, "output.steady_window", o.steady_window, "must be in (0, 1]");
+  c.integer(o.crossing_check_steps >= 0, "output.crossing_check_steps", o.crossing_check_steps,
+            "must be >= 0 (particle steps between checks; 0 = at the time-series rows only)");
 }
 
 Scene parse_with(const std::string& text, Context& ctx, const std::vector<std::string>& overrides) {
