@@ -1,0 +1,344 @@
+#!/usr/bin/python3
+"""Every number and figure of the paper-scale study, from its run folders.
+
+    /usr/bin/python3 study/report.py [-o study/report]
+
+Reads each sweep folder of study/SWEEPS (study/<sweep>/<point>/ with
+scene.toml, summary.json and timeseries.csv, and <point>.cpu, the point's CPU
+seconds) and writes into the output folder:
+  - numbers.json: per sweep, per parameter set (the varied values but the
+    seed), each quantity as mean, seed spread (sample standard deviation,
+    0 for one seed), min, max and the seeds it has; the numerics check; the
+    fit of log t_c against log G; the CPU time per sweep;
+  - tables.md: the same as Markdown tables;
+  - fig*.png: the paper's figures with seed error bars.
+Only finished points count (summary.json says "finished"); a sweep without
+any draws nothing. The numerics check compares the `fast` runs against the
+`accurate` ones of study/numerics: relative RMS difference of <R_g>(t),
+n_p(t) and eta_r(t) over the run, of the steady values and of t_c, beside
+the same differences between two seeds of `accurate`; the same for the
+`fast_fluid25` runs (25 fluid steps per shear time).
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import statistics
+import tomllib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))  # the study folder (--study for another)
+# Two-sided 95 % quantiles of Student's t for 1 ... 30 degrees of freedom.
+T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+       2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+QUANTITIES = {  # name: (what, function of a run)
+    "Rg_over_Rp": ("steady <R_g>/R_p (z-average)", lambda r: steady(r, "Rg_z") / r["Rp"]),
+    "eta_r": ("steady eta_r (upper wall, window means)", lambda r: steady(r, "eta_r_window")),
+    "eta_r_bulk": ("steady eta_r (bulk stress)", lambda r: steady(r, "eta_r_bulk")),
+    "n_p_over_N": ("steady n_p / N", lambda r: steady(r, "n_p") / r["N"]),
+    "n_w_over_N": ("steady n_w / N", lambda r: steady(r, "n_w") / r["N"]),
+    "tGphi_c_N100": ("t G phi at n_p = N/100", lambda r: r["summary"]["tGphi_c"]["N/100"]),
+    "tGphi_c_N3": ("t G phi at n_p = N/3", lambda r: r["summary"]["tGphi_c"]["N/3"]),
+    "tGphi_f_N100": ("t G phi at n_w = N/100", lambda r: r["summary"]["tGphi_f"]["N/100"]),
+    "tGphi_f_N3": ("t G phi at n_w = N/3", lambda r: r["summary"]["tGphi_f"]["N/3"]),
+    "cpu_h": ("CPU hours", lambda r: r["cpu_s"] / 3600 if r["cpu_s"] else None),
+}
+
+
+def steady(run, key):
+    value = run["summary"]["steady"].get(key, {}).get("mean")
+    return math.nan if value is None else value
+
+
+def read_point(folder):
+    try:
+        with open(os.path.join(folder, "summary.json")) as f:
+            summary = json.load(f)
+        with open(os.path.join(folder, "scene.toml"), "rb") as f:
+            scene = tomllib.load(f)
+    except FileNotFoundError:
+        return None
+    if summary.get("status") != "finished":
+        return None
+    with open(os.path.join(folder, "timeseries.csv")) as f:
+        rows = list(csv.DictReader(f))
+    ts = {k: np.array([float(r[k]) if r[k] != "" else math.nan for r in rows]) for k in rows[0]}
+    cpu = None
+    if os.path.exists(folder + ".cpu"):
+        with open(folder + ".cpu") as f:
+            cpu = sum(float(x) for x in f.read().split())
+    return {"name": os.path.basename(folder), "dir": folder, "scene": scene, "summary": summary, "ts": ts,
+            "cpu_s": cpu, "N": scene["scene"]["n_particles"], "seed": scene["scene"]["seed"],
+            "G": scene["flow"]["shear_rate"], "phi": scene["scene"]["volume_fraction"],
+            "Rp": scene["particles"]["radius"], "gamma": scene["particles"]["surface_energy"],
+            "psi": scene["particles"]["surface_potential"], "wall": scene["walls"]["lower"],
+            "gamma_w": scene["walls"]["surface_energy"]}
+
+
+def read_sweep(name):
+    folder = os.path.join(HERE, name)
+    if not os.path.isdir(folder):
+        return []
+    runs = [read_point(os.path.join(folder, d)) for d in sorted(os.listdir(folder))
+            if os.path.isdir(os.path.join(folder, d))]
+    return [r for r in runs if r is not None]
+
+
+def parameter_key(run):
+    """The point's name without its seed: the runs that are seeds of one point."""
+    return re.sub(r"(^|_)seed=\d+", "", run["name"]).strip("_") or "base"
+
+
+def spread(values):
+    values = [v for v in values if v is not None and math.isfinite(v)]
+    if not values:
+        return None
+    return {"mean": statistics.fmean(values), "spread": statistics.stdev(values) if len(values) > 1 else 0.0,
+            "min": min(values), "max": max(values), "seeds": len(values)}
+
+
+def group(runs):
+    """{parameter key: {"runs": [...], quantity: spread}} over the seeds of each point."""
+    out = {}
+    for r in runs:
+        out.setdefault(parameter_key(r), {"runs": []})["runs"].append(r)
+    for g in out.values():
+        for q, (_, f) in QUANTITIES.items():
+            g[q] = spread([f(r) for r in g["runs"]])
+    return out
+
+
+def on_grid(run, column, grid):
+    t, v = run["ts"]["tGphi"], run["ts"][column]
+    ok = np.isfinite(v)
+    return np.interp(grid, t[ok], v[ok]) if ok.sum() > 1 else np.full_like(grid, math.nan)
+
+
+def relative_rms(a, b):
+    scale = np.sqrt(np.nanmean(b ** 2))
+    return float(np.sqrt(np.nanmean((a - b) ** 2)) / scale) if scale > 0 else math.nan
+
+
+def compare(test, ref):
+    """Relative differences of test against ref: time series (RMS) and steady values."""
+    end = min(test["ts"]["tGphi"][-1], ref["ts"]["tGphi"][-1])
+    grid = np.linspace(0.05 * end, end, 200)
+    out = {f"{c}(t)": relative_rms(on_grid(test, c, grid), on_grid(ref, c, grid)) for c in ("Rg_z", "n_p", "eta_r_window")}
+    for q in ("Rg_over_Rp", "eta_r", "n_p_over_N", "tGphi_c_N100", "tGphi_c_N3"):
+        a, b = QUANTITIES[q][1](test), QUANTITIES[q][1](ref)
+        out[q] = None if a is None or b is None or not b else (a - b) / b
+    return out
+
+
+NUMERICS_VARIANTS = ("fast", "fast_fluid25")  # study/numerics/<variant>, each against accurate
+
+
+def numerics_check():
+    accurate = read_sweep("numerics/accurate")
+    by_seed = {r["seed"]: r for r in accurate}
+    result = {"accurate_seed_spread": compare(accurate[1], accurate[0]) if len(accurate) >= 2 else None,
+              "cpu_s": {"accurate": [r["cpu_s"] for r in accurate]}}
+    variants = {}
+    for variant in NUMERICS_VARIANTS:
+        runs = read_sweep(f"numerics/{variant}")
+        variants[variant] = runs
+        result[f"{variant}_vs_accurate"] = {f"seed {r['seed']}": compare(r, by_seed[r["seed"]])
+                                            for r in runs if r["seed"] in by_seed}
+        result["cpu_s"][variant] = [r["cpu_s"] for r in runs]
+        if runs and accurate and all(r["cpu_s"] for r in runs + accurate):
+            result[f"cpu_ratio_accurate_over_{variant}"] = (statistics.fmean(r["cpu_s"] for r in accurate)
+                                                            / statistics.fmean(r["cpu_s"] for r in runs))
+    return result, variants, accurate
+
+
+def slope_fit(points):
+    """Least squares of log10 t_c on log10 G over (G, t_c) pairs: slope and its 95 % interval."""
+    pts = [(g, t) for g, t in points if t and t > 0]
+    if len(pts) < 3:
+        return None
+    x, y = np.log10([p[0] for p in pts]), np.log10([p[1] for p in pts])
+    A = np.vstack([x, np.ones_like(x)]).T
+    coef, res, *_ = np.linalg.lstsq(A, y, rcond=None)
+    dof = len(x) - 2
+    s2 = float(np.sum((y - A @ coef) ** 2)) / dof
+    se = math.sqrt(s2 / float(np.sum((x - x.mean()) ** 2)))
+    t = T95[dof - 1] if dof <= 30 else 1.96
+    return {"slope": float(coef[0]), "ci95": [float(coef[0] - t * se), float(coef[0] + t * se)], "points": len(pts)}
+
+
+def errorbar(ax, groups, x_of, q, label, scale=1.0, **kw):
+    pts = sorted((x_of(g["runs"][0]), g[q]) for g in groups.values() if g[q])
+    if not pts:
+        return
+    ax.errorbar([p[0] for p in pts], [p[1]["mean"] * scale for p in pts], yerr=[p[1]["spread"] * scale for p in pts],
+                capsize=3, marker="o", label=label, **kw)
+
+
+def save(fig, out, name):
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, name), dpi=120)
+    plt.close(fig)
+
+
+def figures(out, sweeps, variants, accurate):
+    if accurate:
+        fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+        for runs, style, label in [(accurate, "-", "accurate")] + [(variants[v], s, v) for v, s in
+                                                                   zip(NUMERICS_VARIANTS, ("--", ":"))]:
+            for r in runs:
+                for a, col, scale in ((ax[0], "Rg_z", 1 / r["Rp"]), (ax[1], "n_p", 1 / r["N"]), (ax[2], "eta_r_window", 1)):
+                    a.plot(r["ts"]["tGphi"], r["ts"][col] * scale, style, label=f"{label}, seed {r['seed']}")
+        for a, lab in zip(ax, ("⟨R_g⟩ / R_p", "n_p / N", "η_r (wall)")):
+            a.set_xlabel("t G φ")
+            a.set_ylabel(lab)
+        ax[0].legend(fontsize=7)
+        fig.suptitle("numerics: the study's fast (100 fluid steps per shear time) and fast_fluid25 against accurate"
+                     " (N = 5000, G = 1e6, R_p = 125 nm)", fontsize=10)
+        save(fig, out, "numerics_fast_vs_accurate.png")
+    f23 = sweeps.get("fig02_03")
+    if f23:
+        fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+        for gamma in sorted({r["gamma"] for g in f23.values() for r in g["runs"]}):
+            sub = {k: g for k, g in f23.items() if g["runs"][0]["gamma"] == gamma}
+            errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$")
+            errorbar(ax[1], sub, lambda r: r["G"], "eta_r", f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$")
+        for a, lab in zip(ax, ("steady ⟨R_g⟩ / R_p", "steady η_r")):
+            a.set_xscale("log")
+            a.set_xlabel("G (s$^{-1}$)")
+            a.set_ylabel(lab)
+            a.legend(fontsize=8)
+        fig.suptitle("Figs. 2-3 at paper scale (N = 5000, R_p = 400 nm, φ = 0.09; mean ± seed spread)")
+        save(fig, out, "fig03_steady_vs_G.png")
+    f7 = sweeps.get("fig07")
+    if f7:
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        for psi in sorted({r["psi"] for g in f7.values() for r in g["runs"]}):
+            sub = {k: g for k, g in f7.items() if g["runs"][0]["psi"] == psi}
+            errorbar(ax, sub, lambda r: r["G"], "tGphi_c_N100", f"ψ = {psi * 1e3:g} mV, t_c(N/100)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("G (s$^{-1}$)")
+        ax.set_ylabel("t_c G φ")
+        ax.legend(fontsize=8)
+        ax.set_title("Fig. 7 at paper scale (R_p = 400 nm, γ = 0.3 mJ m$^{-2}$)")
+        save(fig, out, "fig07_tc_vs_G.png")
+    f9 = sweeps.get("fig08_09_10")
+    if f9:
+        fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+        for phi in sorted({r["phi"] for g in f9.values() for r in g["runs"]}):
+            sub = {k: g for k, g in f9.items() if g["runs"][0]["phi"] == phi}
+            errorbar(ax[0], sub, lambda r: r["G"], "n_w_over_N", f"φ = {phi:g}")
+            errorbar(ax[1], sub, lambda r: r["G"], "tGphi_f_N100", f"φ = {phi:g}, t_f(N/100)")
+            errorbar(ax[1], sub, lambda r: r["G"], "tGphi_c_N100", f"φ = {phi:g}, t_c(N/100)", ls="--")
+        for a, lab in zip(ax, ("steady n_w / N", "t G φ")):
+            a.set_xscale("log")
+            a.set_xlabel("G (s$^{-1}$)")
+            a.set_ylabel(lab)
+            a.legend(fontsize=8)
+        fig.suptitle("Figs. 9-10 at paper scale (adhesive lower wall, R_p = 125 nm)")
+        save(fig, out, "fig09_10_wall_vs_G.png")
+    for name, key, xlabel, title in (("fig04", "Rp", "R_p", "Fig. 4"), ("fig05", "phi", "φ", "Fig. 5"),
+                                     ("fig11", "gamma_w", "γ_w", "Fig. 11")):
+        s = sweeps.get(name)
+        if not s:
+            continue
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        for v in sorted({r[key] for g in s.values() for r in g["runs"]}):
+            sub = {k: g for k, g in s.items() if g["runs"][0][key] == v}
+            errorbar(ax, sub, lambda r: r["G"], "eta_r", f"{xlabel} = {v:g}")
+        ax.set_xscale("log")
+        ax.set_xlabel("G (s$^{-1}$)")
+        ax.set_ylabel("steady η_r")
+        ax.legend(fontsize=8)
+        ax.set_title(f"{title} at paper scale")
+        save(fig, out, f"{name}_eta_vs_G.png")
+    fs = sweeps.get("finite_size", {}) | sweeps.get("finite_size_large", {})
+    if fs:
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        for g in sorted(fs.values(), key=lambda g: g["runs"][0]["N"]):
+            for r in g["runs"]:
+                ax.plot(r["ts"]["tGphi"], r["ts"]["Rg_z"] / r["Rp"], label=f"N = {r['N']}, seed {r['seed']}")
+        ax.set_xlabel("t G φ")
+        ax.set_ylabel("⟨R_g⟩ / R_p")
+        ax.legend(fontsize=7)
+        ax.set_title("finite size: the base case at G = 1e5")
+        save(fig, out, "finite_size_rg.png")
+
+
+def table(name, groups):
+    cols = [q for q in QUANTITIES if any(g[q] for g in groups.values())]
+    lines = [f"### {name}", "", "| point | seeds | " + " | ".join(cols) + " |", "|---|---|" + "---|" * len(cols)]
+    def natural(item):  # numbers in the name compare as numbers
+        parts = re.split(r"([0-9]+(?:\.[0-9]*)?(?:e[-+]?[0-9]+)?)", item[0])
+        return [(0, float(x), "") if i % 2 else (1, 0.0, x) for i, x in enumerate(parts)]
+    for key, g in sorted(groups.items(), key=natural):
+        cells = []
+        for q in cols:
+            s = g[q]
+            cells.append("–" if not s else f"{s['mean']:.4g} ± {s['spread']:.2g}")
+        lines.append(f"| {key} | {len(g['runs'])} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def numerics_table(numerics):
+    """Relative differences against accurate, in %, beside accurate's seed-to-seed difference."""
+    cols = ["Rg_z(t)", "n_p(t)", "eta_r_window(t)", "Rg_over_Rp", "n_p_over_N", "eta_r", "tGphi_c_N100"]
+    lines = ["## Numerics: against accurate (relative difference, %; (t): RMS over the run)", "",
+             "| run | " + " | ".join(cols) + " | accurate CPU / its CPU |", "|---|" + "---|" * (len(cols) + 1)]
+    rows = [(f"{v}, {seed}", c, numerics.get(f"cpu_ratio_accurate_over_{v}")) for v in NUMERICS_VARIANTS
+            for seed, c in numerics.get(f"{v}_vs_accurate", {}).items()]
+    if numerics.get("accurate_seed_spread"):
+        rows.append(("accurate seed 2 against seed 1", numerics["accurate_seed_spread"], None))
+    for name, c, ratio in rows:
+        cells = ["–" if c.get(k) is None else f"{100 * c[k]:.1f}" if k.endswith("(t)") else f"{100 * c[k]:+.1f}"
+                 for k in cols]
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {'–' if ratio is None else f'{ratio:.1f}'} |")
+    return "\n".join(lines) + "\n\n"
+
+
+def main():
+    global HERE
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("-o", "--out", default=None, help="output folder (default STUDY/report)")
+    ap.add_argument("--study", default=None, help="the study folder (default: this script's)")
+    args = ap.parse_args()
+    HERE = os.path.abspath(args.study or HERE)
+    args.out = args.out or os.path.join(HERE, "report")
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(HERE, "SWEEPS")) as f:
+        names = [w[:-len(".toml")] for line in f if not line.startswith("#") for w in line.split()]
+    numerics, variants, accurate = numerics_check()
+    sweeps = {n: group(read_sweep(n)) for n in names if not n.startswith("numerics/")}
+    sweeps = {n: g for n, g in sweeps.items() if g}
+    numbers = {"numerics": numerics, "sweeps": {}, "cpu_hours": {}}
+    for n, groups in sweeps.items():
+        numbers["sweeps"][n] = {k: {q: g[q] for q in QUANTITIES} for k, g in groups.items()}
+        numbers["cpu_hours"][n] = sum(r["cpu_s"] or 0 for g in groups.values() for r in g["runs"]) / 3600
+    numbers["cpu_hours"]["numerics"] = sum(r["cpu_s"] or 0 for r in sum(variants.values(), accurate)) / 3600
+    if "fig07" in sweeps:
+        for psi in sorted({r["psi"] for g in sweeps["fig07"].values() for r in g["runs"]}):
+            pts = [(r["G"], r["summary"]["tGphi_c"]["N/100"] and r["summary"]["t_c"]["N/100"])
+                   for g in sweeps["fig07"].values() for r in g["runs"] if r["psi"] == psi]
+            numbers.setdefault("t_c_slope_vs_G", {})[f"psi={psi:g}"] = slope_fit(pts)
+    with open(os.path.join(args.out, "numbers.json"), "w") as f:
+        json.dump(numbers, f, indent=1, sort_keys=True)
+    with open(os.path.join(args.out, "tables.md"), "w") as f:
+        f.write("# The paper-scale study: numbers (written by study/report.py)\n\n")
+        f.write(numerics_table(numerics))
+        f.write("## CPU hours per sweep\n\n" + "".join(f"- {n}: {h:.2f}\n" for n, h in numbers["cpu_hours"].items()))
+        f.write("\n## Points (mean ± seed spread)\n\n")
+        for n, groups in sweeps.items():
+            f.write(table(n, groups) + "\n")
+    figures(args.out, sweeps, variants, accurate)
+    print(f"wrote {args.out}: {sum(len(g) for g in sweeps.values())} parameter sets in {len(sweeps)} sweeps")
+
+
+if __name__ == "__main__":
+    main()
