@@ -65,6 +65,17 @@ execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOU
 if(NOT COAGFLOW_GIT_REV)
   set(COAGFLOW_GIT_REV "unknown")
 endif()
+# A commit moves HEAD's branch file: configure again, so that a run's
+# summary.json names the commit its binary was built from.
+execute_process(COMMAND git rev-parse --absolute-git-dir WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE COAGFLOW_GIT_DIR OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git symbolic-ref -q HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE COAGFLOW_GIT_BRANCH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+foreach(ref HEAD ${COAGFLOW_GIT_BRANCH} packed-refs)
+  if(COAGFLOW_GIT_DIR AND EXISTS ${COAGFLOW_GIT_DIR}/${ref})
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${COAGFLOW_GIT_DIR}/${ref})
+  endif()
+endforeach()
 
 # One static library per layer, linked the way the layers depend on each
 # other (README, "Layout"): core <- kernels <- drivers, core <- fluid <- drivers.
