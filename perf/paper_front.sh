@@ -103,9 +103,11 @@ run stiff_dt_1e-9_fs10_tol1e-4 "implicit-stiff, dt 1e-9, fs10, implicit toleranc
     $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=10
 run stiff_dt_1e-9_fs5_tol1e-4 "implicit-stiff, dt 1e-9, fs5, implicit tolerance 1e-4" \
     $STIFF time.dt=1e-9 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=5
-# The `fast` preset (examples/presets/fast.toml) is stiff_dt_1e-9_fs25_tol1e-4.
+# The `fast` preset as this front chose it, stiff_dt_1e-9_fs25_tol1e-4 (at
+# G = 1e6 its 25 fluid steps per shear time proved too few: the preset now
+# takes 100, perf/RESULTS.md §4.8).
 FAST="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25"
-run preset_fast "fast preset, a second run (idle machine)" $FAST
+run preset_fast "fast preset (25 fluid steps per shear time), a second run (idle machine)" $FAST
 
 # One point with the adhesive lower wall (fouling: n_w, t_f), accurate against fast.
 run ref_adhesive  "accurate, adhesive lower wall"  walls.lower=adhesive
