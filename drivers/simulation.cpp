@@ -63,6 +63,7 @@ Simulation::Simulation(const Scene& scene, RunOptions opt) : scene_(scene), opt_
   labels_ = IntView("coagflow::cluster_label", P_.n);
   wall_attached_ = IntView("coagflow::wall_attached", P_.n);
   cluster_scratch_ = IntView("coagflow::cluster_scratch", P_.n);
+  if (scene_.output.events_check_steps > 0) events_ = std::make_unique<EventTracker>(P_.n);
   flow_.prescribed = true;
   flow_.shear_rate = scene_.flow.shear_rate;
   if (scene_.flow.coupling == "two-way") fluid_ = std::make_unique<TwoWayCoupling>(scene_, L_, P_, flow_);
@@ -161,7 +162,8 @@ void Simulation::open_run_folder(const RunSchedule& schedule) {
   const std::string dir = opt_.run_dir;
   fs::create_directories(dir);
   if (!opt_.resume) {
-    for (const char* f : {"timeseries.csv", "summary.json", "snapshots.h5", "snapshots.xdmf", "checkpoint.h5", "log.txt"})
+    for (const char* f : {"timeseries.csv", "events.csv", "summary.json", "snapshots.h5", "snapshots.xdmf", "checkpoint.h5",
+                          "log.txt"})
       fs::remove(dir + "/" + f);
   }
   // Written on resume too: `resume --set` may have extended the run.
@@ -169,6 +171,10 @@ void Simulation::open_run_folder(const RunSchedule& schedule) {
   series_ = std::make_unique<io::TimeseriesWriter>(dir + "/timeseries.csv", timeseries_columns(), opt_.resume);
   snapshots_ = std::make_unique<io::SnapshotWriter>(dir, L_, fluid_ ? fluid_->solver().cells() : 0, opt_.resume);
   if (opt_.resume) snapshots_->drop_frames_after_step(stepper_->steps());
+  if (events_) {
+    events_->open(dir + "/events.csv", opt_.resume, stepper_->steps());
+    if (!opt_.resume) events_->check(P_, C_, stepper_->steps(), time(), tGphi());  // the clusters at the start
+  }
   std::ostringstream head;
   head << "coagflow " << version_string() << " (" << git_revision() << "), backend " << ExecSpace::name()
        << ", precision " << kPrecisionName << "\n"
@@ -202,7 +208,7 @@ void Simulation::advance_batch(const RunSchedule& schedule) {
   stepper_->advance(static_cast<int>(k), flow_, [&](const StepStats& st) {
     last_ = st;
     sample_wall_force(st.upper_wall_force_x);
-    check_crossings();
+    after_step_diagnostics();
   });
   kill_if_asked();
 }
@@ -212,7 +218,7 @@ void Simulation::advance_fluid_step(const RunSchedule& schedule) {
     if (schedule.sort_due(stepper_->steps())) sort_particles();
     fluid_->interpolate(P_, flow_);
     last_ = stepper_->step(flow_);
-    check_crossings();
+    after_step_diagnostics();
     kill_if_asked();
     // Reaction on the fluid: the drag at the end-of-step velocity, averaged over the sub-steps.
     const double drag_moment = fluid_->add_step_drag(P_, ip_.viscosity, flow_);

@@ -16,6 +16,7 @@
 #include "core/scene/scene.hpp"
 #include "drivers/bulk_stress.hpp"
 #include "drivers/characteristic_times.hpp"
+#include "drivers/event_tracker.hpp"
 #include "drivers/momentum_balance.hpp"
 #include "drivers/run_schedule.hpp"
 #include "drivers/time_stepper.hpp"
@@ -88,8 +89,9 @@ class Simulation {
   void sample_wall_force(double force_x);
   // After a particle step: n_p (and with the adhesive lower wall n_w)
   // against the thresholds of t_c and t_f, every output.crossing_check_steps
-  // steps while a time is still open.
-  void check_crossings();
+  // steps while a time is still open; the cluster events every
+  // output.events_check_steps steps.
+  void after_step_diagnostics();
   void write_snapshot();
   void write_checkpoint();
   void restore_checkpoint();
@@ -107,7 +109,8 @@ class Simulation {
   std::unique_ptr<TwoWayCoupling> fluid_;  // two-way only
   FlowAtParticles flow_;
   IntView labels_, wall_attached_;
-  IntView cluster_scratch_;  // per-particle scratch of check_crossings
+  IntView cluster_scratch_;  // per-particle scratch of after_step_diagnostics
+  std::unique_ptr<EventTracker> events_;  // events.csv; null when output.events_check_steps = 0
   std::unique_ptr<io::SnapshotWriter> snapshots_;
   std::unique_ptr<io::TimeseriesWriter> series_;
   RunStatistics stats_;

@@ -91,6 +91,10 @@ void Simulation::write_checkpoint() {
   d.shapes["neighbors/x_at_build"] = {n, 3};
   d.scalars["stats/neighbor_build_step"] = double(stepper_->list_build_step());
   d.scalars["stats/neighbor_list_outdated"] = stepper_->list_outdated() ? 1 : 0;
+  if (events_) {
+    events_->flush();
+    events_->save(d);
+  }
   io::write_checkpoint(opt_.run_dir + "/checkpoint.h5", d);
 }
 
@@ -167,6 +171,9 @@ void Simulation::restore_checkpoint() {
   stats_.times.t_c_hundredth = d.scalars.at("stats/t_c_hundredth");
   stats_.times.t_f_third = d.scalars.at("stats/t_f_third");
   stats_.times.t_f_hundredth = d.scalars.at("stats/t_f_hundredth");
+  // A checkpoint without the events' tables (events off when it was written):
+  // the first check after the resume takes the clusters afresh.
+  if (events_ && d.scalars.count("events/have_before")) events_->restore(d);
   stats_.next_output_t = d.scalars.at("stats/next_output_t");
   stats_.next_snapshot_t = d.scalars.at("stats/next_snapshot_t");
   stats_.eta_force_sum = d.scalars.at("stats/eta_force_sum");

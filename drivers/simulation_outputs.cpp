@@ -117,9 +117,12 @@ void Simulation::output_row(double steps_per_s) {
   rows_.push_back(row);
 }
 
-void Simulation::check_crossings() {
+void Simulation::after_step_diagnostics() {
+  const long long step = stepper_->steps();
+  const int every_events = scene_.output.events_check_steps;
+  if (events_ && step % every_events == 0) events_->check(P_, C_, step, time(), tGphi());
   const int every = scene_.output.crossing_check_steps;
-  if (every <= 0 || stepper_->steps() % every != 0) return;
+  if (every <= 0 || step % every != 0) return;
   // Only the adhesive lower wall holds particles (n_w = 0 otherwise).
   const bool n_w_open = scene_.walls.lower == "adhesive" && stats_.times.n_w_pending();
   if (stats_.times.n_p_pending()) stats_.times.record_n_p(time(), P_.n, count_particles_in_clusters(C_, P_.n));
@@ -177,6 +180,7 @@ void Simulation::write_summary(double wall_time_s, const std::string& status) {
       {"n_p", {{"N/3", step_or_null(stats_.times.t_c_third)}, {"N/100", step_or_null(stats_.times.t_c_hundredth)}}},
       {"n_w", {{"N/3", step_or_null(stats_.times.t_f_third)}, {"N/100", step_or_null(stats_.times.t_f_hundredth)}}}};
   j["crossing_check_steps"] = scene_.output.crossing_check_steps;
+  j["events"] = events_ ? json(events_->events_written()) : json(nullptr);
   // Steady state: mean and standard deviation over the last steady_window of the run's rows.
   json steady;
   double t_end = rows_.empty() ? 0 : rows_.back()[1];

@@ -161,7 +161,7 @@ def numerics_check():
 def slope_fit(points):
     """Least squares of log10 t_c on log10 G over (G, t_c) pairs: slope and its 95 % interval."""
     pts = [(g, t) for g, t in points if t and t > 0]
-    if len(pts) < 3:
+    if len(pts) < 3 or len({g for g, _ in pts}) < 2:
         return None
     x, y = np.log10([p[0] for p in pts]), np.log10([p[1] for p in pts])
     A = np.vstack([x, np.ones_like(x)]).T

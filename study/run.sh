@@ -7,7 +7,8 @@
 # Each sweep FILE.toml runs into FILE/ beside it (FILE/<point>/ per point,
 # FILE/sweep.csv). A finished point is skipped, an interrupted one resumed
 # from its checkpoint (written every 2 min), so the study runs over as many
-# sittings as it needs; stop it with `kill -- -PGID` or Ctrl-C at any time.
+# sittings as it needs; stop it at any time with Ctrl-C or `kill PID` (the
+# script's process: it stops its points with it).
 # study/SWEEPS has one group of sweeps a line: the groups run in that order,
 # the points of a group cheapest first (study/queue.py: particle-steps), so a
 # sitting finishes as many points as it can. A point's CPU time (user +
@@ -25,6 +26,11 @@ JOBS=${JOBS:-2}
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive OMP_PROC_BIND=false
 queue=$(mktemp)
 trap 'rm -f "$queue"' EXIT
+# A TERM or Ctrl-C stops the whole study: xargs before it starts the next
+# point, and the points running (each keeps its checkpoint). The list is
+# taken whole first, top down, since a killed parent's children move away.
+descendants() { local c; for c in $(pgrep -P "$1"); do echo "$c"; descendants "$c"; done; }
+trap 'trap - TERM INT; kill -TERM $(descendants $$) 2> /dev/null; exit 143' TERM INT
 # study/SWEEPS: one group of sweeps a line, the groups in order, each
 # group's points cheapest first (study/queue.py).
 if [ $# -eq 0 ]; then
@@ -63,7 +69,9 @@ export -f run_point
 export BIN
 
 # One line a point: xargs runs JOBS of them at a time.
-awk '{ print $1, $2, $3 }' "$queue" | xargs -P "$JOBS" -L 1 bash -c 'run_point "$0" "$1" "$2"'
+# In the background and waited for, so that the trap above runs at once.
+awk '{ print $1, $2, $3 }' "$queue" | xargs -P "$JOBS" -L 1 bash -c 'run_point "$0" "$1" "$2"' &
+wait $!
 
 for sweep in "${SWEEPS[@]}"; do
   "$BIN" sweep "$sweep" -o "${sweep%.toml}" --collect > /dev/null 2>&1 || true

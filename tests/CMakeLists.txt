@@ -49,6 +49,7 @@ if(TARGET coagflow)
   set(COAGFLOW_SCRIPT_TESTS
       "ClusterCounts.MatchABruteForceReferenceFromTheSnapshots=cluster_reference.py"
       "Summary.RecomputedFromTheTimeSeries=summary_reference.py"
+      "Events.ExplainTheTimeSeriesAndSurviveAResume=events_reference.py"
       "SceneFuzz.EveryMutatedSceneEndsAsTheInterfaceSays=scene_fuzz.py"
       "Determinism.ThreadCountsChangeOnlyWhatTheContractAllows=threads_agree.py"
       "PlotRun.PicturesHoldTheRunsData=plot_run_check.py")

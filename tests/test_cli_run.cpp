@@ -147,21 +147,29 @@ TEST_F(Cli, ResumedRunEndsInTheStateOfAnUninterruptedOne) {
   EXPECT_TRUE(split.count(300)) << "the first part's last row";
 }
 
-// The shipped scene files (quickstart, presets, the paper's base scenes) stay
-// valid as the keys evolve, and so does every point of every shipped sweep
-// file (a file with a sweep's keys: `coagflow check` validates its points).
+// The shipped scene files (quickstart, presets, the paper's base scenes, the
+// paper-scale study's scenes) stay valid as the keys evolve, and so does every
+// point of every shipped sweep file (a file with a sweep's keys: `coagflow
+// check` validates its points). The study's run folders hold resolved
+// scenes of their own version: not these.
 TEST_F(Cli, EveryShippedSceneAndSweepFileChecks) {
   int scenes = 0, sweeps = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(std::string(COAGFLOW_SOURCE_DIR) + "/examples")) {
-    if (entry.path().extension() != ".toml") continue;
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::recursive_directory_iterator(std::string(COAGFLOW_SOURCE_DIR) + "/examples"))
+    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  const std::string study = std::string(COAGFLOW_SOURCE_DIR) + "/study";
+  for (const char* sub : {"", "/scenes", "/numerics"})
+    for (const auto& entry : fs::directory_iterator(study + sub))
+      if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  for (const fs::path& path : files) {
     std::string err, out;
-    EXPECT_EQ(run_coagflow("check " + entry.path().string(), &err, &out), 0) << entry.path() << ": " << err;
+    EXPECT_EQ(run_coagflow("check " + path.string(), &err, &out), 0) << path << ": " << err;
     if (out.find("valid sweep of") != std::string::npos) ++sweeps;
     else if (out.find("valid scene") != std::string::npos) ++scenes;
-    else ADD_FAILURE() << entry.path() << ": neither a valid scene nor a valid sweep:\n" << out;
+    else ADD_FAILURE() << path << ": neither a valid scene nor a valid sweep:\n" << out;
   }
-  EXPECT_GE(scenes, 5);   // quickstart, three presets, the paper's base scenes
-  EXPECT_GE(sweeps, 17);  // the paper's studies, full size and CPU-sized
+  EXPECT_GE(scenes, 7);   // quickstart, three presets, the paper's base scenes, the study's two
+  EXPECT_GE(sweeps, 29);  // the paper's studies, full size and CPU-sized, and the study's 12
 }
 
 // A scene that validates but blows up (the explicit step 8 times its

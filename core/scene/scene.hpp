@@ -93,6 +93,7 @@ struct OutputSection {
   bool progress = true;                  // output.progress, progress line on a terminal
   double steady_window = 0.3;            // output.steady_window, last fraction of the run used for steady-state means
   int crossing_check_steps = 10;         // output.crossing_check_steps; n_p, n_w against N/100, N/3 every N particle steps, 0 = at output rows only
+  int events_check_steps = 10;           // output.events_check_steps; cluster events (events.csv) every N particle steps, 0 = no events.csv
 };
 
 struct Scene {

@@ -109,6 +109,7 @@ const Key kKeys[] = {
     {"output", "progress", Kind::Bool, COAGFLOW_FIELD(output, progress), "progress line on a terminal"},
     {"output", "steady_window", Kind::Real, COAGFLOW_FIELD(output, steady_window), "last fraction for steady means"},
     {"output", "crossing_check_steps", Kind::Int, COAGFLOW_FIELD(output, crossing_check_steps), "t_c, t_f resolution in steps, 0 = rows"},
+    {"output", "events_check_steps", Kind::Int, COAGFLOW_FIELD(output, events_check_steps), "events.csv cadence in steps, 0 = none"},
 };
 
 #undef COAGFLOW_FIELD
@@ -688,6 +689,8 @@ void validate(const Scene& s, const Context& ctx) {
   c.real(o.steady_window > 0 && o.steady_window <= 1, "output.steady_window", o.steady_window, "must be in (0, 1]");
   c.integer(o.crossing_check_steps >= 0, "output.crossing_check_steps", o.crossing_check_steps,
             "must be >= 0 (particle steps between checks; 0 = at the time-series rows only)");
+  c.integer(o.events_check_steps >= 0, "output.events_check_steps", o.events_check_steps,
+            "must be >= 0 (particle steps between cluster comparisons; 0 = no events.csv)");
 }
 
 Scene parse_with(const std::string& text, Context& ctx, const std::vector<std::string>& overrides) {
