@@ -187,6 +187,20 @@ def save(fig, out, name):
     plt.close(fig)
 
 
+def figure_views(sweeps):
+    """What each figure draws: its own sweep, and the points other sweeps run
+    for the same scenes (docs in the sweep files): Fig. 7's psi = 0 row is
+    fig02_03 at gamma = 0.3 mJ m^-2 with fig07_psi0; Fig. 4's Rp = 125 nm is
+    fig05 at phi = 0.09 and its 400 nm fig02_03 at gamma = 0.1 mJ m^-2."""
+    def part(name, keep=lambda r: True):
+        return {f"{name}/{k}": g for k, g in sweeps.get(name, {}).items() if keep(g["runs"][0])}
+    views = dict(sweeps)
+    views["fig07"] = part("fig07") | part("fig07_psi0") | part("fig02_03", lambda r: abs(r["gamma"] - 3e-4) < 1e-9)
+    views["fig04"] = (part("fig04") | part("fig05", lambda r: abs(r["phi"] - 0.09) < 1e-9)
+                      | part("fig02_03", lambda r: abs(r["gamma"] - 1e-4) < 1e-9))
+    return {k: v for k, v in views.items() if v}
+
+
 def figures(out, sweeps, variants, accurate):
     if accurate:
         fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
@@ -322,10 +336,11 @@ def main():
         numbers["sweeps"][n] = {k: {q: g[q] for q in QUANTITIES} for k, g in groups.items()}
         numbers["cpu_hours"][n] = sum(r["cpu_s"] or 0 for g in groups.values() for r in g["runs"]) / 3600
     numbers["cpu_hours"]["numerics"] = sum(r["cpu_s"] or 0 for r in sum(variants.values(), accurate)) / 3600
-    if "fig07" in sweeps:
-        for psi in sorted({r["psi"] for g in sweeps["fig07"].values() for r in g["runs"]}):
-            pts = [(r["G"], r["summary"]["tGphi_c"]["N/100"] and r["summary"]["t_c"]["N/100"])
-                   for g in sweeps["fig07"].values() for r in g["runs"] if r["psi"] == psi]
+    figure_sets = figure_views(sweeps)
+    if figure_sets.get("fig07"):
+        f7 = figure_sets["fig07"]
+        for psi in sorted({r["psi"] for g in f7.values() for r in g["runs"]}):
+            pts = [(r["G"], r["summary"]["t_c"]["N/100"]) for g in f7.values() for r in g["runs"] if r["psi"] == psi]
             numbers.setdefault("t_c_slope_vs_G", {})[f"psi={psi:g}"] = slope_fit(pts)
     with open(os.path.join(args.out, "numbers.json"), "w") as f:
         json.dump(numbers, f, indent=1, sort_keys=True)
@@ -336,7 +351,7 @@ def main():
         f.write("\n## Points (mean ± seed spread)\n\n")
         for n, groups in sweeps.items():
             f.write(table(n, groups) + "\n")
-    figures(args.out, sweeps, variants, accurate)
+    figures(args.out, figure_sets, variants, accurate)
     print(f"wrote {args.out}: {sum(len(g) for g in sweeps.values())} parameter sets in {len(sweeps)} sweeps")
 
 
