@@ -114,10 +114,10 @@ TEST(ClusterEvents, EventsConserveParticlesOnRandomRelabellings) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 200; ++trial) {
     const int n = 30;
-    std::vector<int> ca(n), cb(n);
     std::uniform_int_distribution<int> pick(0, 9);
-    for (int i = 0; i < n; ++i) ca[i] = pick(rng);
-    cb = ca;
+    std::vector<int> ca;
+    for (int i = 0; i < n; ++i) ca.push_back(pick(rng));
+    std::vector<int> cb(ca.begin(), ca.end());
     for (int k = 0; k < 4; ++k) cb[rng() % n] = pick(rng);  // a few particles move
     std::vector<int> wa, wb;
     for (int i = 0; i < n; ++i) {
