@@ -181,6 +181,21 @@ def errorbar(ax, groups, x_of, q, label, scale=1.0, **kw):
                 capsize=3, marker="o", label=label, **kw)
 
 
+def by_value(groups, key):
+    """(value, the groups whose runs have that value of `key`), in increasing value."""
+    for v in sorted({r[key] for g in groups.values() for r in g["runs"]}):
+        yield v, {k: g for k, g in groups.items() if g["runs"][0][key] == v}
+
+
+def against_G(ax, ylabel, log_y=False):
+    ax.set_xscale("log")
+    if log_y:
+        ax.set_yscale("log")
+    ax.set_xlabel("G (s$^{-1}$)")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+
+
 def save(fig, out, name):
     fig.tight_layout()
     fig.savefig(os.path.join(out, name), dpi=120)
@@ -219,43 +234,30 @@ def figures(out, sweeps, variants, accurate):
     f23 = sweeps.get("fig02_03")
     if f23:
         fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-        for gamma in sorted({r["gamma"] for g in f23.values() for r in g["runs"]}):
-            sub = {k: g for k, g in f23.items() if g["runs"][0]["gamma"] == gamma}
+        for gamma, sub in by_value(f23, "gamma"):
             errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$")
             errorbar(ax[1], sub, lambda r: r["G"], "eta_r", f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$")
         for a, lab in zip(ax, ("steady ⟨R_g⟩ / R_p", "steady η_r")):
-            a.set_xscale("log")
-            a.set_xlabel("G (s$^{-1}$)")
-            a.set_ylabel(lab)
-            a.legend(fontsize=8)
+            against_G(a, lab)
         fig.suptitle("Figs. 2-3 at paper scale (N = 5000, R_p = 400 nm, φ = 0.09; mean ± seed spread)")
         save(fig, out, "fig03_steady_vs_G.png")
     f7 = sweeps.get("fig07")
     if f7:
         fig, ax = plt.subplots(figsize=(6, 4.5))
-        for psi in sorted({r["psi"] for g in f7.values() for r in g["runs"]}):
-            sub = {k: g for k, g in f7.items() if g["runs"][0]["psi"] == psi}
+        for psi, sub in by_value(f7, "psi"):
             errorbar(ax, sub, lambda r: r["G"], "tGphi_c_N100", f"ψ = {psi * 1e3:g} mV, t_c(N/100)")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("G (s$^{-1}$)")
-        ax.set_ylabel("t_c G φ")
-        ax.legend(fontsize=8)
+        against_G(ax, "t_c G φ", log_y=True)
         ax.set_title("Fig. 7 at paper scale (R_p = 400 nm, γ = 0.3 mJ m$^{-2}$)")
         save(fig, out, "fig07_tc_vs_G.png")
     f9 = sweeps.get("fig08_09_10")
     if f9:
         fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-        for phi in sorted({r["phi"] for g in f9.values() for r in g["runs"]}):
-            sub = {k: g for k, g in f9.items() if g["runs"][0]["phi"] == phi}
+        for phi, sub in by_value(f9, "phi"):
             errorbar(ax[0], sub, lambda r: r["G"], "n_w_over_N", f"φ = {phi:g}")
             errorbar(ax[1], sub, lambda r: r["G"], "tGphi_f_N100", f"φ = {phi:g}, t_f(N/100)")
             errorbar(ax[1], sub, lambda r: r["G"], "tGphi_c_N100", f"φ = {phi:g}, t_c(N/100)", ls="--")
         for a, lab in zip(ax, ("steady n_w / N", "t G φ")):
-            a.set_xscale("log")
-            a.set_xlabel("G (s$^{-1}$)")
-            a.set_ylabel(lab)
-            a.legend(fontsize=8)
+            against_G(a, lab)
         fig.suptitle("Figs. 9-10 at paper scale (adhesive lower wall, R_p = 125 nm)")
         save(fig, out, "fig09_10_wall_vs_G.png")
     for name, key, xlabel, title in (("fig04", "Rp", "R_p", "Fig. 4"), ("fig05", "phi", "φ", "Fig. 5"),
@@ -264,13 +266,9 @@ def figures(out, sweeps, variants, accurate):
         if not s:
             continue
         fig, ax = plt.subplots(figsize=(6, 4.5))
-        for v in sorted({r[key] for g in s.values() for r in g["runs"]}):
-            sub = {k: g for k, g in s.items() if g["runs"][0][key] == v}
+        for v, sub in by_value(s, key):
             errorbar(ax, sub, lambda r: r["G"], "eta_r", f"{xlabel} = {v:g}")
-        ax.set_xscale("log")
-        ax.set_xlabel("G (s$^{-1}$)")
-        ax.set_ylabel("steady η_r")
-        ax.legend(fontsize=8)
+        against_G(ax, "steady η_r")
         ax.set_title(f"{title} at paper scale")
         save(fig, out, f"{name}_eta_vs_G.png")
     fs = sweeps.get("finite_size", {}) | sweeps.get("finite_size_large", {})
