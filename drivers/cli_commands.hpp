@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/rates_inputs.hpp"
 #include "drivers/sweep.hpp"
 
 namespace coagflow {
@@ -12,5 +13,7 @@ int command_check(const std::string& scene, const std::vector<std::string>& over
 int command_run(const std::string& scene, std::string run_dir, const std::vector<std::string>& overrides, bool force);
 int command_resume(const std::string& run_dir, const std::vector<std::string>& overrides = {});
 int command_sweep(const std::string& sweep, const SweepOptions& opt);
+int command_rates(const std::vector<std::string>& run_dirs, std::string out_dir, const RatesWindow& window,
+                  double confidence, bool plots = true);
 
 }  // namespace coagflow

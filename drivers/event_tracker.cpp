@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <functional>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -76,11 +78,31 @@ int EventTracker::check(const Particles& P, const ContactStore& C, long long ste
   } else {
     before_size_ = host_copy(now_.size);
     before_wall_ = host_copy(now_.wall);
+    events += write_census(step, t, tGphi);
   }
   std::swap(before_, now_);
   have_before_ = true;
   written_ += events;
   return events;
+}
+
+// The clusters the first check finds, unless they are all free single
+// particles at step 0: the clusters on the wall (any size) and the clusters
+// of two or more, so that the events that follow can be replayed from it.
+int EventTracker::write_census(long long step, double t, double tGphi) {
+  std::vector<int> on_wall, clustered;
+  for (std::size_t k = 0; k < before_size_.size(); ++k) {
+    if (before_size_[k] == 0) continue;  // not a cluster's name
+    if (before_wall_[k]) on_wall.push_back(before_size_[k]);
+    if (before_size_[k] > 1) clustered.push_back(before_size_[k]);
+  }
+  if (step == 0 && on_wall.empty() && clustered.empty()) return 0;
+  std::sort(on_wall.begin(), on_wall.end(), std::greater<int>());
+  std::sort(clustered.begin(), clustered.end(), std::greater<int>());
+  std::fprintf(file_, "%lld,%s,%s,census,%s,%s\n", step, io::TimeseriesWriter::format_value(t).c_str(),
+               io::TimeseriesWriter::format_value(tGphi).c_str(), joined(on_wall).c_str(), joined(clustered).c_str());
+  if (std::fflush(file_) != 0) throw std::runtime_error("cannot write '" + path_ + "': " + std::strerror(errno));
+  return 1;
 }
 
 void EventTracker::flush() {

@@ -29,7 +29,9 @@ class EventTracker {
   EventTracker& operator=(const EventTracker&) = delete;
 
   // The clusters now; from the second call on, the events since the last
-  // (each row is in the file when it returns). Returns the events written.
+  // (each row is in the file when it returns). The first call writes a
+  // `census` row of the clusters it finds, unless they are all free single
+  // particles at step 0. Returns the rows written.
   int check(const Particles& P, const ContactStore& C, long long step, double t, double tGphi);
   // Rows in the file made durable (fsync), at checkpoints.
   void flush();
@@ -41,6 +43,8 @@ class EventTracker {
   static const char* header() { return "step,t,tGphi,kind,sizes_before,sizes_after"; }
 
  private:
+  int write_census(long long step, double t, double tGphi);
+
   std::string path_;
   std::FILE* file_ = nullptr;
   ClusterIdentity before_, now_;

@@ -3,6 +3,7 @@
 //   coagflow check SCENE.toml [--set ...]
 //   coagflow resume RUN_DIR [--set section.key=value ...]
 //   coagflow sweep SWEEP.toml [-o DIR] [-j N] [--list | --point NAME | --index I | --collect] [--force]
+//   coagflow rates RUN_DIR... [-o DIR] [--from-tGphi X] [--to-tGphi Y | --steady] [--confidence C] [--no-plots]
 //   coagflow --version
 // Exit codes: 0 ok, 2 bad scene or arguments, 3 stopped by the stability guard, 1 anything else.
 #include <CLI/CLI.hpp>
@@ -53,6 +54,20 @@ int main(int argc, char** argv) {
   sweep_point->excludes(sweep_index, sweep_collect);
   sweep_index->excludes(sweep_collect);
 
+  auto* rates = app.add_subcommand("rates", "population-balance rates (aggregation, breakage, deposition) from "
+                                   "runs' events.csv; docs/rates.md");
+  std::vector<std::string> rate_dirs;
+  coagflow::RatesWindow rate_window;
+  double confidence = 0.95;
+  rates->add_option("run_dirs", rate_dirs, "run folders, or folders of run folders (a sweep's)")->required();
+  rates->add_option("-o,--output", run_dir, "folder for the results (default: RUN_DIR/rates for one run folder)");
+  rates->add_option("--from-tGphi", rate_window.from_tGphi, "start of the window in t G phi (default: the start)");
+  rates->add_option("--to-tGphi", rate_window.to_tGphi, "end of the window in t G phi (default: the run's end)");
+  rates->add_flag("--steady", rate_window.steady, "the window of summary.json's steady state");
+  rates->add_option("--confidence", confidence, "confidence of the intervals (default 0.95)");
+  bool no_plots = false;
+  rates->add_flag("--no-plots", no_plots, "tables only (the PNGs need python3 with matplotlib)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -80,5 +95,6 @@ int main(int argc, char** argv) {
     sweep_opt.force = force;
     return coagflow::command_sweep(sweep_path, sweep_opt);
   }
+  if (rates->parsed()) return coagflow::command_rates(rate_dirs, run_dir, rate_window, confidence, !no_plots);
   return 2;
 }

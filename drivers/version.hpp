@@ -7,5 +7,6 @@ namespace coagflow {
 
 const char* version_string();  // e.g. "0.1.0"
 const char* git_revision();    // short hash at configure time, or "unknown"
+const char* source_folder();   // the source tree this build was configured from (its scripts/)
 
 }  // namespace coagflow

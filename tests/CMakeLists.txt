@@ -50,6 +50,7 @@ if(TARGET coagflow)
       "ClusterCounts.MatchABruteForceReferenceFromTheSnapshots=cluster_reference.py"
       "Summary.RecomputedFromTheTimeSeries=summary_reference.py"
       "Events.ExplainTheTimeSeriesAndSurviveAResume=events_reference.py"
+      "Rates.OrthokineticLimitAndIndependentCounts=rates_reference.py"
       "SceneFuzz.EveryMutatedSceneEndsAsTheInterfaceSays=scene_fuzz.py"
       "Determinism.ThreadCountsChangeOnlyWhatTheContractAllows=threads_agree.py"
       "PlotRun.PicturesHoldTheRunsData=plot_run_check.py")

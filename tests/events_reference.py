@@ -9,7 +9,8 @@ sixteen touching doublets, ten particles 2 nm above the adhesive lower wall,
 gamma = 0.1 mJ m^-2 at G = 1e6, so that particles aggregate, clusters break
 and particles deposit within the run. Then the same run stopped one step
 before an event half-way through and resumed must write the same events.csv
-to the byte.
+to the byte. The run starts with clusters, so its first row is a census,
+and `coagflow rates` must accept the record.
 
 usage: events_reference.py COAGFLOW WORK_DIR
 """
@@ -56,7 +57,18 @@ def main():
     for e in events:
         kinds[e["kind"]] = kinds.get(e["kind"], 0) + 1
     state = dict(rows[0])
-    at = 0
+    # The run starts from touching doublets and particles on the wall: the
+    # first row is the census of what the first check found, the first
+    # time-series row's clusters.
+    census = events[0] if events and events[0]["kind"] == "census" else None
+    if census is None:
+        failures.append("no census row first, though the run starts with doublets")
+    else:
+        on_wall, clustered = sizes(census["sizes_before"]), sizes(census["sizes_after"])
+        told = {"n_clusters": 120 - sum(clustered) + len(clustered), "n_p": sum(clustered), "n_w": sum(on_wall)}
+        if int(census["step"]) != 0 or any(told[k] != rows[0][k] for k in told):
+            failures.append(f"census {census} says {told}, the first row {rows[0]}")
+    at = 1 if census else 0
     for r in rows[1:]:
         while at < len(events) and int(events[at]["step"]) <= r["step"]:
             e = events[at]
@@ -84,6 +96,11 @@ def main():
     if kinds.get("aggregation", 0) < 5 or kinds.get("deposition", 0) < 1 or \
             kinds.get("breakage", 0) + kinds.get("erosion", 0) < 1:
         failures.append("the run must aggregate, break and deposit for the test to show anything")
+    # coagflow rates replays the same record from the census and checks it
+    # against every row itself.
+    done = subprocess.run([exe, "rates", whole, "--no-plots"], capture_output=True, text=True)
+    if done.returncode != 0:
+        failures.append(f"coagflow rates on the run exited {done.returncode}: {done.stderr.strip()}")
 
     # Stopped one step before an event in the middle of the run, so that the
     # resumed run finds it only by comparing with the tables the checkpoint kept.
