@@ -106,6 +106,17 @@ DerivedScales derive_scales(const Scene& s) {
   }
   d.debye_length = p.ionic_strength > 0 ? debye_length_from_ionic_strength(p.ionic_strength) : p.debye_length;
   d.reynolds_box = f.density * f.shear_rate * d.L * d.L / f.viscosity;
+  {
+    const double kT = 1.380649e-23 * s.brownian.temperature, R = p.radius;
+    d.peclet = 6 * kPi * f.viscosity * R * R * R * f.shear_rate / kT;
+    d.diffusivity = kT / (6 * kPi * f.viscosity * R);
+    d.brownian_time = R * R / d.diffusivity;
+    // dN/dt = -(4 kT / 3 eta) n^2 per volume (Smoluchowski 1917, rapid
+    // perikinetic coagulation): the number halves at t = 3 eta / (4 kT n0).
+    const double n0 = s.scene.volume_fraction / (4.0 / 3.0 * kPi * R * R * R);
+    d.smoluchowski_half_life = 3 * f.viscosity / (4 * kT * n0);
+    d.brownian = s.brownian.enabled;
+  }
 
   const auto& t = s.time;
   d.fluid_dt = f.shear_rate > 0 ? 1.0 / (t.fluid_steps_per_shear_time * f.shear_rate) : infinity;
@@ -293,6 +304,12 @@ std::string format_scales(const DerivedScales& d) {
   row(out, "lubrication rate, 6 bonds at clamp", d.lubrication_rate_cluster, "1/s", "~7 c_pair/m");
   row(out, "Debye length", d.debye_length, "m");
   row(out, "box Reynolds number", d.reynolds_box, "", "rho_f G L^2 / eta_f");
+  row(out, "Peclet number", d.peclet, "", "6 pi eta Rp^3 G / kT (brownian.temperature)");
+  if (d.brownian) {
+    row(out, "Brownian diffusivity", d.diffusivity, "m^2/s", "D = kT / (6 pi eta Rp)");
+    row(out, "Brownian time", d.brownian_time, "s", "Rp^2 / D");
+    row(out, "perikinetic half-life", d.smoluchowski_half_life, "s", "3 eta / (4 kT n0), rapid coagulation");
+  }
   heading(out, "Time stepping");
   row(out, "fluid step", d.fluid_dt, "s", "1 / (fluid_steps_per_shear_time G)");
   row(out, "particle steps per fluid step", static_cast<double>(d.particle_steps_per_fluid_step), "");

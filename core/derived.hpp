@@ -106,6 +106,12 @@ struct DerivedScales {
   double lubrication_rate_cluster = 0;  // 1/s, ~(z+1) c_pair/m for a particle with z = 6 bonds at the clamp
   double debye_length = 0;           // m
   double reynolds_box = 0;           // rho_f G L^2 / eta_f
+  // Brownian motion at brownian.temperature (whether enabled or not):
+  bool brownian = false;             // brownian.enabled
+  double peclet = 0;                 // 6 pi eta Rp^3 G / kT: shear over diffusion
+  double diffusivity = 0;            // D = kT / (6 pi eta Rp), m^2/s
+  double brownian_time = 0;          // Rp^2 / D: to diffuse a radius, s
+  double smoluchowski_half_life = 0; // 3 eta / (4 kT n0): perikinetic half-life of the particle number, s
   // Time stepping
   double fluid_dt = 0;                    // s, 1/(fluid_steps_per_shear_time G); infinite if G = 0
   long long particle_steps_per_fluid_step = 0;  // max(1, round(fluid_dt / dt))

@@ -75,6 +75,10 @@ KOKKOS_INLINE_FUNCTION double log(double x) { return ::log(x); }
 KOKKOS_INLINE_FUNCTION float log(float x) { return ::logf(x); }
 KOKKOS_INLINE_FUNCTION double log1p(double x) { return ::log1p(x); }
 KOKKOS_INLINE_FUNCTION float log1p(float x) { return ::log1pf(x); }
+KOKKOS_INLINE_FUNCTION double cos(double x) { return ::cos(x); }
+KOKKOS_INLINE_FUNCTION float cos(float x) { return ::cosf(x); }
+KOKKOS_INLINE_FUNCTION double sin(double x) { return ::sin(x); }
+KOKKOS_INLINE_FUNCTION float sin(float x) { return ::sinf(x); }
 KOKKOS_INLINE_FUNCTION double pow(double x, double y) { return ::pow(x, y); }
 KOKKOS_INLINE_FUNCTION float pow(float x, float y) { return ::powf(x, y); }
 KOKKOS_INLINE_FUNCTION double fabs(double x) { return ::fabs(x); }

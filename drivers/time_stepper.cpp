@@ -3,6 +3,7 @@
 #include <limits>
 #include <sstream>
 
+#include "kernels/brownian_forces.hpp"
 #include "kernels/host/home_shares.hpp"
 #include "kernels/particle_stress.hpp"
 
@@ -203,6 +204,9 @@ StepStats TimeStepper::step(const FlowAtParticles& flow) {
     FlowAtParticles fl = flow;
     if (!seams_.drag) fl.prescribed = true, fl.shear_rate = 0;
     const Real visc = seams_.drag ? ip_.viscosity : Real(0);
+    // Thermal forces matched to the frictions of the solve that follows.
+    if (ip_.brownian_kT > 0)
+      add_brownian_forces(P_, nl_, ip_, visc, dt, step_, ip_.brownian_kT, ip_.brownian_seed);
     // implicit-stiff: the sliding links couple translation and rotation.
     const ImplicitSolveResult r =
         opt_.integrator == Integrator::ImplicitStiff

@@ -71,6 +71,11 @@ struct LubricationSection {
   bool tangential = false;         // lubrication.tangential
 };
 
+struct BrownianSection {
+  bool enabled = false;            // brownian.enabled: thermal forces and torques (docs/physics.md §10)
+  double temperature = 293.15;     // brownian.temperature, K
+};
+
 struct TimeSection {
   double dt = 1e-10;               // time.dt, particle step, s
   int fluid_steps_per_shear_time = 100;  // time.fluid_steps_per_shear_time
@@ -102,6 +107,7 @@ struct Scene {
   WallSection walls;
   FlowSection flow;
   LubricationSection lubrication;
+  BrownianSection brownian;
   TimeSection time;
   OutputSection output;
   std::string source;  // the file it came from (for messages)

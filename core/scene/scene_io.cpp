@@ -90,6 +90,9 @@ const Key kKeys[] = {
     {"lubrication", "eps_out", Kind::Real, COAGFLOW_FIELD(lubrication, eps_out), "outer gap / R [choice]"},
     {"lubrication", "tangential", Kind::Bool, COAGFLOW_FIELD(lubrication, tangential), "log-term shear lubrication"},
 
+    {"brownian", "enabled", Kind::Bool, COAGFLOW_FIELD(brownian, enabled), "thermal forces and torques"},
+    {"brownian", "temperature", Kind::Real, COAGFLOW_FIELD(brownian, temperature), "T, K"},
+
     {"time", "dt", Kind::Real, COAGFLOW_FIELD(time, dt), "particle step, s"},
     {"time", "fluid_steps_per_shear_time", Kind::Int, COAGFLOW_FIELD(time, fluid_steps_per_shear_time), "dt_F = 1/(this G)"},
     {"time", "end_tGphi", Kind::Real, COAGFLOW_FIELD(time, end_tGphi), "end at t G phi (0 = unset)"},
@@ -114,7 +117,7 @@ const Key kKeys[] = {
 
 #undef COAGFLOW_FIELD
 
-const char* const kSections[] = {"scene", "particles", "walls", "flow", "lubrication", "time", "output"};
+const char* const kSections[] = {"scene", "particles", "walls", "flow", "lubrication", "brownian", "time", "output"};
 
 std::string full_name(const Key& k) { return std::string(k.section) + "." + k.name; }
 
@@ -652,8 +655,14 @@ void validate(const Scene& s, const Context& ctx) {
          "must be > 0 and < lubrication.eps_out = " + format_real(l.eps_out));
   c.real(l.eps_out <= 1, "lubrication.eps_out", l.eps_out, "must be > lubrication.eps_in and <= 1");
 
+  const auto& b = s.brownian;
+  c.real(b.temperature > 0 && b.temperature <= 1e4, "brownian.temperature", b.temperature, "must be in (0, 1e4] K");
+
   const auto& t = s.time;
   c.real(t.dt > 0, "time.dt", t.dt, "must be > 0 s");
+  c.text(!b.enabled || t.integrator != "explicit", "time.integrator", t.integrator,
+         "must be \"implicit\" or \"implicit-stiff\" with brownian.enabled = true (the thermal forces are matched "
+         "to the frictions the implicit solve takes)");
   c.integer(t.fluid_steps_per_shear_time >= 1, "time.fluid_steps_per_shear_time", t.fluid_steps_per_shear_time,
             "must be >= 1");
   c.real(t.end_tGphi >= 0, "time.end_tGphi", t.end_tGphi, "must be >= 0 (0 = unset)");

@@ -49,6 +49,10 @@ struct InteractionParams {
   law::LubricationParams lub{1e-3, 0.01, 0.5};
   Real viscosity = 1e-3;
   Real shear_rate = 0;
+  // Brownian motion (kernels/brownian_forces.hpp): kT in J, 0 = off; the
+  // random numbers are keyed by this seed (the scene's).
+  Real brownian_kT = 0;
+  unsigned long long brownian_seed = 0;
   PosReal box = 0;
   // Largest surface gap at which any pair force acts: max(DLVO, lubrication window, deltaC).
   Real pair_reach_gap = 0;

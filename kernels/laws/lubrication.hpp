@@ -118,6 +118,37 @@ KOKKOS_INLINE_FUNCTION Real lub_normal_wall_coefficient(Real H, Real R, Lubricat
   return math::max(Real(6) * Real(kPi) * p.viscosity * R * (f - f_out), Real(0));
 }
 
+// dc/dh of lub_normal_pair_coefficient (N s/m^2): 0 outside the window and
+// where the gap is clamped (h <= h_in), else 6 pi eta (2/s) dX/dxi with
+// dX/dxi = -A/xi^2 - B/xi + C (ln(1/xi) - 1). The Brownian drift of a
+// lubricated pair needs it (kernels/brownian_forces.hpp).
+KOKKOS_INLINE_FUNCTION Real lub_normal_pair_coefficient_slope(Real h, Real Ri, Real Rj, LubricationParams p) {
+  Real xi, xi_out;
+  if (!detail::pair_window(h, Ri, Rj, p, xi, xi_out)) return Real(0);
+  if (!(h > p.eps_in * math::min(Ri, Rj))) return Real(0);
+  const Real s = Ri + Rj;
+  const Real pr = Ri * Rj;
+  const Real s2 = s * s;
+  const Real s3 = s2 * s;
+  const Real A = Real(2) * pr * pr / s3;
+  const Real B = pr * (s2 + Real(5) * pr) / (Real(5) * s3);
+  const Real d = s2 - Real(2) * pr;
+  const Real C = (d * d + Real(18) * pr * s2 - Real(67) * pr * pr) / (Real(42) * s3);
+  const Real L = -math::log(xi);
+  const Real dX = -A / (xi * xi) - B / xi + C * (L - Real(1));
+  return Real(6) * Real(kPi) * p.viscosity * dX * Real(2) / s;
+}
+
+// dc/dH of lub_normal_wall_coefficient: 0 outside the window and where the
+// gap is clamped, else 6 pi eta df/deps, df/deps = -1/eps^2 - 1/(5 eps) + (ln(1/eps) - 1)/21.
+KOKKOS_INLINE_FUNCTION Real lub_normal_wall_coefficient_slope(Real H, Real R, LubricationParams p) {
+  Real e;
+  if (!detail::wall_window(H, R, p, e)) return Real(0);
+  if (!(H / R > p.eps_in)) return Real(0);
+  const Real L = -math::log(e);
+  return Real(6) * Real(kPi) * p.viscosity * (-Real(1) / (e * e) - Real(1) / (Real(5) * e) + (L - Real(1)) / Real(21));
+}
+
 // Tangential (shear) lubrication of a pair, log term only:
 // c = 6 pi eta R_i [Y(xi) - Y(xi_out)], F_i = -c w_t. Symmetric form:
 // R_i (4/15) lambda (2 + lambda + 2 lambda^2)/(1+lambda)^3 = (4/15) p (2 s^2 - 3p)/s^3.
