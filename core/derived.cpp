@@ -107,7 +107,7 @@ DerivedScales derive_scales(const Scene& s) {
   d.debye_length = p.ionic_strength > 0 ? debye_length_from_ionic_strength(p.ionic_strength) : p.debye_length;
   d.reynolds_box = f.density * f.shear_rate * d.L * d.L / f.viscosity;
   {
-    const double kT = 1.380649e-23 * s.brownian.temperature, R = p.radius;
+    const double kT = kBoltzmann * s.brownian.temperature, R = p.radius;
     d.peclet = 6 * kPi * f.viscosity * R * R * R * f.shear_rate / kT;
     d.diffusivity = kT / (6 * kPi * f.viscosity * R);
     d.brownian_time = R * R / d.diffusivity;

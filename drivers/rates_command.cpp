@@ -79,7 +79,7 @@ int command_rates(const std::vector<std::string>& inputs, std::string out_dir, c
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const std::string dir = groups.size() == 1 ? out_dir : out_dir + "/" + groups[g].name;
       fs::create_directories(dir);
-      write_group_rates(dir, groups[g], tallies[g], confidence);
+      write_group_rates(dir, tallies[g], summaries[g], confidence);
       const nlohmann::json& s = summaries[g];
       std::printf("rates: %s%s%zu run(s), %g aggregations, %g breakups, %g depositions",
                   groups[g].name.c_str(), groups[g].name.empty() ? "" : ": ", groups[g].runs.size(),

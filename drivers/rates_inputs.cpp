@@ -7,11 +7,11 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 
 #include "core/scene/scene.hpp"
 #include "drivers/scene_json.hpp"
+#include "drivers/timeseries_writer.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -20,19 +20,10 @@ namespace coagflow {
 
 namespace {
 
-std::vector<std::string> split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, sep)) out.push_back(field);
-  if (!line.empty() && line.back() == sep) out.emplace_back();
-  return out;
-}
-
 std::vector<int> sizes_of(const std::string& field) {
   std::vector<int> out;
   if (field.empty() || field == "-" || field == "–") return out;
-  for (const std::string& s : split(field, ';')) out.push_back(std::stoi(s));
+  for (const std::string& s : io::split_cells(field, ';')) out.push_back(std::stoi(s));
   return out;
 }
 
@@ -48,7 +39,7 @@ std::vector<EventRecord> read_events(const std::string& path) {
   while (std::getline(in, line)) {
     ++row;
     if (line.empty()) continue;
-    const std::vector<std::string> f = split(line, ',');
+    const std::vector<std::string> f = io::split_cells(line);
     try {
       if (f.size() < 5) throw std::invalid_argument("too few fields");
       EventRecord e;
@@ -76,7 +67,7 @@ std::vector<SeriesRow> read_series(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot read");
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> head = split(line, ',');
+  const std::vector<std::string> head = io::split_cells(line);
   auto column = [&](const char* name) {
     const auto it = std::find(head.begin(), head.end(), name);
     if (it == head.end()) throw std::runtime_error(path + ": no column " + name);
@@ -85,7 +76,7 @@ std::vector<SeriesRow> read_series(const std::string& path) {
   const std::size_t c_step = column("step"), c_clusters = column("n_clusters"), c_wall = column("n_w");
   std::vector<SeriesRow> rows;
   while (std::getline(in, line)) {
-    const std::vector<std::string> f = split(line, ',');
+    const std::vector<std::string> f = io::split_cells(line);
     if (f.size() < head.size()) continue;  // a torn last line
     rows.push_back({std::stoll(f[c_step]), std::stoll(f[c_clusters]), std::stoll(f[c_wall])});
   }

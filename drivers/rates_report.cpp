@@ -92,7 +92,7 @@ json rates_summary(const RunGroup& group, const RateTallies& t, double confidenc
   return j;
 }
 
-void write_group_rates(const std::string& dir, const RunGroup& group, const RateTallies& t, double confidence) {
+void write_group_rates(const std::string& dir, const RateTallies& t, const json& summary, double confidence) {
   const int bins = t.bins;
   std::ostringstream agg;
   agg << "i_smallest,i_largest,j_smallest,j_largest,collisions,exposure_s_per_m3,beta_m3_per_s,beta_lo,beta_hi\n";
@@ -128,7 +128,7 @@ void write_group_rates(const std::string& dir, const RunGroup& group, const Rate
   io::write_text_atomic(dir + "/aggregation.csv", agg.str());
   io::write_text_atomic(dir + "/breakage.csv", brk.str());
   io::write_text_atomic(dir + "/fragments.csv", frag.str());
-  io::write_text_atomic(dir + "/rates.json", rates_summary(group, t, confidence).dump(1) + "\n");
+  io::write_text_atomic(dir + "/rates.json", summary.dump(1) + "\n");
 }
 
 void write_group_table(const std::string& path, const std::vector<RunGroup>& groups, const std::vector<json>& sums) {

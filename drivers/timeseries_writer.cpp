@@ -37,18 +37,6 @@ std::string read_whole(const std::string& path) {
   return s.str();
 }
 
-std::vector<std::string> split_commas(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
-
 void write_all(int fd, const std::string& text, const std::string& path) {
   const char* data = text.data();
   std::size_t size = text.size();
@@ -73,6 +61,18 @@ std::string TimeseriesWriter::format_value(double v) {
   else
     std::snprintf(buf, sizeof buf, "%.10g", v);  // inf / -inf print as such
   return buf;
+}
+
+std::vector<std::string> split_cells(const std::string& line, char sep) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  while (true) {
+    const auto at = line.find(sep, start);
+    cells.push_back(line.substr(start, at == std::string::npos ? std::string::npos : at - start));
+    if (at == std::string::npos) break;
+    start = at + 1;
+  }
+  return cells;
 }
 
 TimeseriesWriter::TimeseriesWriter(const std::string& path, const std::vector<std::string>& columns, bool resume)
@@ -138,7 +138,7 @@ void TimeseriesWriter::truncate_after_step(const std::string& path, long long st
   if (eol == std::string::npos)
     throw std::runtime_error("cannot truncate '" + path + "': it has no complete header line");
   const std::string header = text.substr(0, eol);
-  const auto names = split_commas(header);
+  const auto names = split_cells(header);
   std::size_t step_col = 0;
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == "step") step_col = i;
@@ -150,7 +150,7 @@ void TimeseriesWriter::truncate_after_step(const std::string& path, long long st
     if (end == std::string::npos) break;  // torn last line
     const std::string line = text.substr(start, end - start);
     start = end + 1;
-    const auto cells = split_commas(line);
+    const auto cells = split_cells(line);
     if (cells.size() != names.size() || cells[step_col].empty()) continue;
     char* stop = nullptr;
     const double s = std::strtod(cells[step_col].c_str(), &stop);

@@ -12,6 +12,10 @@
 
 namespace coagflow::io {
 
+// The cells of one line of coagflow's CSVs (no quoting: they hold none),
+// split at `sep`; "a,,b," gives four cells, the empty line one.
+std::vector<std::string> split_cells(const std::string& line, char sep = ',');
+
 class TimeseriesWriter {
  public:
   // New file (resume == false, or no file yet): written with the header line,

@@ -6,7 +6,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "kernels/laws/brownian.hpp"
 #include "kernels/laws/dlvo_join.hpp"
 #include "kernels/laws/jkr.hpp"
 
@@ -95,7 +94,7 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
 
   ip.lubrication = s.lubrication.enabled;
   ip.lubrication_tangential = s.lubrication.tangential;
-  ip.brownian_kT = s.brownian.enabled ? Real(law::kBoltzmann * s.brownian.temperature) : Real(0);
+  ip.brownian_kT = s.brownian.enabled ? Real(kBoltzmann * s.brownian.temperature) : Real(0);
   ip.brownian_seed = static_cast<unsigned long long>(s.scene.seed);
   ip.lub = law::LubricationParams{Real(s.flow.viscosity), Real(s.lubrication.eps_in), Real(s.lubrication.eps_out)};
   ip.viscosity = s.flow.viscosity;

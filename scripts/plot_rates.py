@@ -37,6 +37,28 @@ def bin_mid(lo, hi):
     return math.sqrt(float(lo) * float(hi))
 
 
+def errorbars(ax, x, table, value, lo, hi, **style):
+    """The column `value` of the rows against x, with bars from `lo` to `hi`."""
+    y = [num(r[value]) for r in table]
+    err = [[v - num(r[lo]) for v, r in zip(y, table)], [num(r[hi]) - v for v, r in zip(y, table)]]
+    ax.errorbar(x, y, yerr=err, **style)
+
+
+def log_axes(ax, xlabel, ylabel, logy=True):
+    ax.set_xscale("log")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which="both")
+
+
+def save(fig, d, name):
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, name), dpi=120)
+    plt.close(fig)
+
+
 def aggregation_figure(d):
     table = rows(os.path.join(d, "aggregation.csv"))
     with open(os.path.join(d, "rates.json")) as f:
@@ -48,22 +70,15 @@ def aggregation_figure(d):
             by_i.setdefault((r["i_smallest"], r["i_largest"]), []).append(r)
     for (lo, hi), rs in sorted(by_i.items(), key=lambda kv: int(kv[0][0])):
         x = [bin_mid(r["j_smallest"], r["j_largest"]) for r in rs]
-        y = [num(r["beta_m3_per_s"]) for r in rs]
-        err = [[v - num(r["beta_lo"]) for v, r in zip(y, rs)], [num(r["beta_hi"]) - v for v, r in zip(y, rs)]]
-        ax.errorbar(x, y, yerr=err, marker="o", ms=4, capsize=2, label=f"i = {lo}" if lo == hi else f"i = {lo}–{hi}")
+        errorbars(ax, x, rs, "beta_m3_per_s", "beta_lo", "beta_hi", marker="o", ms=4, capsize=2,
+                  label=f"i = {lo}" if lo == hi else f"i = {lo}–{hi}")
     if summary.get("smoluchowski"):
         ax.axhline(summary["smoluchowski"]["beta_11"], color="k", ls="--", lw=1,
                    label=r"$\frac{4}{3} G d^3$ (two singlets)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("partner size j (particles, bin centre)")
-    ax.set_ylabel(r"$\beta(i, j)$ (m$^3$ s$^{-1}$)")
-    ax.grid(alpha=0.3, which="both")
+    log_axes(ax, "partner size j (particles, bin centre)", r"$\beta(i, j)$ (m$^3$ s$^{-1}$)")
     ax.legend(fontsize=8)
     ax.set_title(f"{os.path.basename(os.path.abspath(d))}: aggregation kernel", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "aggregation.png"), dpi=120)
-    plt.close(fig)
+    save(fig, d, "aggregation.png")
 
 
 def breakage_figure(d):
@@ -72,36 +87,23 @@ def breakage_figure(d):
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
     if table:
         x = [bin_mid(r["k_smallest"], r["k_largest"]) for r in table]
-        for col, label in (("S", "all breakups"), ("erosion", "erosion")):
-            key = "S_per_s" if col == "S" else "erosion_per_s"
-            y = [num(r[key]) for r in table]
-            err = [[v - num(r[f"{col}_lo"]) for v, r in zip(y, table)],
-                   [num(r[f"{col}_hi"]) - v for v, r in zip(y, table)]]
-            a.errorbar(x, y, yerr=err, marker="o", ms=4, capsize=2, label=label)
-        a.set_xscale("log")
-        a.set_yscale("log")
+        for col, key, label in (("S", "S_per_s", "all breakups"), ("erosion", "erosion_per_s", "erosion")):
+            errorbars(a, x, table, key, f"{col}_lo", f"{col}_hi", marker="o", ms=4, capsize=2, label=label)
         a.legend(fontsize=8)
     else:
         a.text(0.5, 0.5, "no breakup", ha="center", va="center", transform=a.transAxes)
-    a.set_xlabel("cluster size k (bin centre)")
-    a.set_ylabel(r"$S(k)$ (s$^{-1}$)")
-    a.grid(alpha=0.3, which="both")
+    log_axes(a, "cluster size k (bin centre)", r"$S(k)$ (s$^{-1}$)", logy=bool(table))
     parents = {}
     for r in frags:
         parents.setdefault((r["k_smallest"], r["k_largest"]), []).append(r)
     for (lo, hi), rs in sorted(parents.items(), key=lambda kv: int(kv[0][0])):
         b.plot([bin_mid(r["fragment_smallest"], r["fragment_largest"]) / bin_mid(lo, hi) for r in rs],
                [num(r["fraction"]) for r in rs], marker="o", ms=4, label=f"k = {lo}–{hi}")
-    b.set_xscale("log")
-    b.set_xlabel("fragment size / parent size (bin centres)")
-    b.set_ylabel("fraction of the fragments")
-    b.grid(alpha=0.3, which="both")
+    log_axes(b, "fragment size / parent size (bin centres)", "fraction of the fragments", logy=False)
     if parents:
         b.legend(fontsize=7)
     fig.suptitle(f"{os.path.basename(os.path.abspath(d))}: breakage", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "breakage.png"), dpi=120)
-    plt.close(fig)
+    save(fig, d, "breakage.png")
 
 
 def groups_figure(d):
@@ -113,21 +115,13 @@ def groups_figure(d):
         return
     x = [float(r[key]) for r in table]
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
-    for ax, col, label in ((a, "alpha_11", r"$\alpha_{11} = \beta(1,1) / \frac{4}{3} G d^3$"),
-                           (b, "breakup_rate_per_cluster", "breakups per cluster and second (s$^{-1}$)")):
-        lo_col = "alpha_11_lo" if col == "alpha_11" else "breakup_rate_lo"
-        hi_col = "alpha_11_hi" if col == "alpha_11" else "breakup_rate_hi"
-        y = [num(r[col]) for r in table]
-        err = [[v - num(r[lo_col]) for v, r in zip(y, table)], [num(r[hi_col]) - v for v, r in zip(y, table)]]
-        ax.errorbar(x, y, yerr=err, marker="o", capsize=3)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel(key)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "rates_by_group.png"), dpi=120)
-    plt.close(fig)
+    for ax, col, lo, hi, label in (
+            (a, "alpha_11", "alpha_11_lo", "alpha_11_hi", r"$\alpha_{11} = \beta(1,1) / \frac{4}{3} G d^3$"),
+            (b, "breakup_rate_per_cluster", "breakup_rate_lo", "breakup_rate_hi",
+             "breakups per cluster and second (s$^{-1}$)")):
+        errorbars(ax, x, table, col, lo, hi, marker="o", capsize=3)
+        log_axes(ax, key, label)
+    save(fig, d, "rates_by_group.png")
 
 
 def draw(d):

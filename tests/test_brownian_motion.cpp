@@ -21,7 +21,7 @@ using coagflow::testing::StepperSetup;
 
 namespace {
 
-constexpr double kT293 = 1.380649e-23 * 293.15;
+constexpr double kT293 = kBoltzmann * 293.15;
 
 // n free spheres at rest in still fluid, well inside a box of 400 Rp: no
 // pair forces, no lubrication, no walls within reach.

@@ -11,16 +11,9 @@
 
 namespace coagflow::law {
 
-inline constexpr double kBoltzmann = 1.380649e-23;  // J/K (exact, SI 2019)
-
 // The standard deviation of the step-mean random force on a friction c.
 KOKKOS_INLINE_FUNCTION Real brownian_amplitude(Real kT, Real c, Real dt) {
   return math::sqrt(Real(2) * kT * c / dt);
-}
-
-// Stokes-Einstein: D = kT / (6 pi eta R), D_r = kT / (8 pi eta R^3).
-KOKKOS_INLINE_FUNCTION double stokes_einstein_diffusivity(double kT, double viscosity, double R) {
-  return kT / (6.0 * kPi * viscosity * R);
 }
 
 }  // namespace coagflow::law

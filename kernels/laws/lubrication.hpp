@@ -76,6 +76,21 @@ KOKKOS_INLINE_FUNCTION bool wall_window(Real H, Real R, LubricationParams p, Rea
   return true;
 }
 
+// R_i g1, R_i g2, R_i g3 of the pair's X in the symmetric variables
+// s = R_i + R_j, p = R_i R_j (see lub_normal_pair_coefficient).
+struct SqueezeTerms {
+  Real A, B, C;
+};
+KOKKOS_INLINE_FUNCTION SqueezeTerms pair_squeeze_terms(Real Ri, Real Rj) {
+  const Real s = Ri + Rj;
+  const Real pr = Ri * Rj;
+  const Real s2 = s * s;
+  const Real s3 = s2 * s;
+  const Real d = s2 - Real(2) * pr;
+  return {Real(2) * pr * pr / s3, pr * (s2 + Real(5) * pr) / (Real(5) * s3),
+          (d * d + Real(18) * pr * s2 - Real(67) * pr * pr) / (Real(42) * s3)};
+}
+
 }  // namespace detail
 
 // Normal squeeze of a pair: c = 6 pi eta R_i [X(xi) - X(xi_out)], F_i = -c (w.n) n.
@@ -89,18 +104,11 @@ KOKKOS_INLINE_FUNCTION bool wall_window(Real H, Real R, LubricationParams p, Rea
 KOKKOS_INLINE_FUNCTION Real lub_normal_pair_coefficient(Real h, Real Ri, Real Rj, LubricationParams p) {
   Real xi, xi_out;
   if (!detail::pair_window(h, Ri, Rj, p, xi, xi_out)) return Real(0);
-  const Real s = Ri + Rj;
-  const Real pr = Ri * Rj;
-  const Real s2 = s * s;
-  const Real s3 = s2 * s;
-  const Real A = Real(2) * pr * pr / s3;
-  const Real B = pr * (s2 + Real(5) * pr) / (Real(5) * s3);
-  const Real d = s2 - Real(2) * pr;
-  const Real C = (d * d + Real(18) * pr * s2 - Real(67) * pr * pr) / (Real(42) * s3);
+  const detail::SqueezeTerms t = detail::pair_squeeze_terms(Ri, Rj);
   const Real L = -math::log(xi);
   const Real L_out = -math::log(xi_out);
-  const Real X = A / xi + B * L + C * xi * L;
-  const Real X_out = A / xi_out + B * L_out + C * xi_out * L_out;
+  const Real X = t.A / xi + t.B * L + t.C * xi * L;
+  const Real X_out = t.A / xi_out + t.B * L_out + t.C * xi_out * L_out;
   return math::max(Real(6) * Real(kPi) * p.viscosity * (X - X_out), Real(0));
 }
 
@@ -126,17 +134,10 @@ KOKKOS_INLINE_FUNCTION Real lub_normal_pair_coefficient_slope(Real h, Real Ri, R
   Real xi, xi_out;
   if (!detail::pair_window(h, Ri, Rj, p, xi, xi_out)) return Real(0);
   if (!(h > p.eps_in * math::min(Ri, Rj))) return Real(0);
-  const Real s = Ri + Rj;
-  const Real pr = Ri * Rj;
-  const Real s2 = s * s;
-  const Real s3 = s2 * s;
-  const Real A = Real(2) * pr * pr / s3;
-  const Real B = pr * (s2 + Real(5) * pr) / (Real(5) * s3);
-  const Real d = s2 - Real(2) * pr;
-  const Real C = (d * d + Real(18) * pr * s2 - Real(67) * pr * pr) / (Real(42) * s3);
+  const detail::SqueezeTerms t = detail::pair_squeeze_terms(Ri, Rj);
   const Real L = -math::log(xi);
-  const Real dX = -A / (xi * xi) - B / xi + C * (L - Real(1));
-  return Real(6) * Real(kPi) * p.viscosity * dX * Real(2) / s;
+  const Real dX = -t.A / (xi * xi) - t.B / xi + t.C * (L - Real(1));
+  return Real(6) * Real(kPi) * p.viscosity * dX * Real(2) / (Ri + Rj);
 }
 
 // dc/dH of lub_normal_wall_coefficient: 0 outside the window and where the
