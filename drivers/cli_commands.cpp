@@ -16,6 +16,8 @@
 #include "drivers/sweep.hpp"
 #include "drivers/version.hpp"
 #include "kernels/interaction_setup.hpp"
+#include "kernels/stability_ratio.hpp"
+#include "drivers/run_schedule.hpp"
 
 namespace fs = std::filesystem;
 
@@ -59,6 +61,20 @@ static int check_sweep(const std::string& sweep_path) {
   }
 }
 
+// Fuchs' stability ratio of the scene's nominal pair (kernels/stability_ratio.hpp).
+static void print_stability_ratio(const Scene& s, const InteractionParams& ip, const DerivedScales& d) {
+  const double R = s.particles.radius, kT = kBoltzmann * s.brownian.temperature;
+  const double W = stability_ratio(brownian_pair(ip, R, kT, PairHydrodynamics::Model));
+  std::printf("perikinetic stability (Fuchs, docs/physics.md §10):\n"
+              "  stability ratio W (the model)       %.4g  (lubrication %s)\n"
+              "  W without hydrodynamic interaction  %.4g\n",
+              W, ip.lubrication ? "on" : "off", stability_ratio(brownian_pair(ip, R, kT, PairHydrodynamics::None)));
+  if (ip.pair.hamaker > 0)
+    std::printf("  W with Honig's hydrodynamics        %.4g  (Hamaker energy, exact two-sphere resistance)\n",
+                stability_ratio(brownian_pair(ip, R, kT, PairHydrodynamics::Honig, PairEnergy::Hamaker)));
+  std::printf("  slow perikinetic half-life W t1/2   %.4g s\n", W * d.smoluchowski_half_life);
+}
+
 int command_check(const std::string& scene_path, const std::vector<std::string>& overrides) {
   if (is_sweep_file(scene_path)) {
     if (overrides.empty()) return check_sweep(scene_path);
@@ -87,6 +103,9 @@ int command_check(const std::string& scene_path, const std::vector<std::string>&
     if (ip.wall.lower_adhesive)
       std::printf("  DLVO join gap h0 (wall)             %.4g m\n  DLVO cut-off gap (wall)             %.4g m\n",
                   ip.wall.h0, ip.wall.dlvo_cutoff_gap);
+    const TimeUnit unit = time_unit(s);
+    std::printf("time unit of the outputs' tGphi        %s = %.4g s\n", unit.name, unit.seconds());
+    if (s.brownian.enabled) print_stability_ratio(s, ip, d);
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "coagflow: %s\n", e.what());

@@ -3,22 +3,38 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+
+#include "core/types.hpp"
 
 namespace coagflow {
 
+TimeUnit time_unit(const Scene& scene) {
+  const double G = scene.flow.shear_rate, phi = scene.scene.volume_fraction;
+  if (G * phi > 0) return {"1/(G phi)", G * phi};
+  if (scene.brownian.enabled && phi > 0) {
+    // dN/dt = -(4 kT / 3 eta) n^2 (Smoluchowski 1917): N halves at 3 eta / (4 kT n0).
+    const double R = scene.particles.radius, kT = kBoltzmann * scene.brownian.temperature;
+    const double n0 = phi / (4.0 / 3.0 * kPi * R * R * R);
+    return {"smoluchowski_half_life", 4 * kT * n0 / (3 * scene.flow.viscosity)};
+  }
+  return {"1000 dt", 1.0 / (1000 * scene.time.dt)};
+}
+
 RunSchedule RunSchedule::for_scene(const Scene& scene, bool two_way) {
   RunSchedule s;
-  const double G = scene.flow.shear_rate, phi = scene.scene.volume_fraction;
+  const double G = scene.flow.shear_rate;
+  const TimeUnit unit = time_unit(scene);
   s.dt = scene.time.dt;
   double end_t = std::numeric_limits<double>::infinity();
   if (scene.time.end_time > 0) end_t = scene.time.end_time;
-  if (scene.time.end_tGphi > 0 && G * phi > 0) end_t = std::min(end_t, scene.time.end_tGphi / (G * phi));
+  if (scene.time.end_tGphi > 0 && std::string(unit.name) != "1000 dt")
+    end_t = std::min(end_t, scene.time.end_tGphi / unit.rate);
   s.end_step = std::isfinite(end_t) ? static_cast<long long>(std::llround(end_t / s.dt)) : -1;
   if (scene.time.max_steps > 0)
     s.end_step = s.end_step < 0 ? scene.time.max_steps : std::min(s.end_step, scene.time.max_steps);
-  const double tgp = G * phi > 0 ? G * phi : 1.0 / (s.dt * 1000);
-  s.output_dt = scene.output.interval_tGphi / tgp;
-  s.snapshot_dt = scene.output.snapshot_interval_tGphi / tgp;
+  s.output_dt = scene.output.interval_tGphi / unit.rate;
+  s.snapshot_dt = scene.output.snapshot_interval_tGphi / unit.rate;
   s.substeps = two_way ? std::max(1, static_cast<int>(std::llround(1.0 / (scene.time.fluid_steps_per_shear_time * G) / s.dt)))
                        : 1;
   s.fluid_dt = s.substeps * s.dt;

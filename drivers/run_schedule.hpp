@@ -7,6 +7,19 @@
 
 namespace coagflow {
 
+// The unit of the outputs' dimensionless time (the `tGphi` columns and
+// every *_tGphi key, scene and summary): 1/(G phi) under shear (the paper's
+// t G phi); without shear, with Brownian motion, the Smoluchowski half-life
+// 3 eta / (4 kT n0) of rapid perikinetic coagulation; without either,
+// 1000 particle steps. `rate` is 1 over the unit (1/s), so that the
+// sheared value is t * G * phi to the bit.
+struct TimeUnit {
+  const char* name;  // "1/(G phi)", "smoluchowski_half_life" or "1000 dt"
+  double rate;       // 1/s
+  double seconds() const { return 1.0 / rate; }
+};
+TimeUnit time_unit(const Scene& scene);
+
 struct RunSchedule {
   double dt = 0;              // particle step, s
   long long end_step = -1;    // step the run ends at; -1 = no end set (runs until stopped)
@@ -17,8 +30,8 @@ struct RunSchedule {
   int sort_every = 0;         // spatial sort every this many steps; 0 = never
 
   // The earliest of time.end_time, time.end_tGphi and time.max_steps ends
-  // the run. Cadences are in t G phi; without shear they count in units of
-  // 1000 steps. `two_way`: the fluid steps time.fluid_steps_per_shear_time
+  // the run (end_tGphi only where the time unit is physical, not 1000 dt).
+  // Cadences count in the time unit. `two_way`: the fluid steps time.fluid_steps_per_shear_time
   // times per 1/G.
   static RunSchedule for_scene(const Scene& scene, bool two_way);
 

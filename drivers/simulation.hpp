@@ -70,7 +70,8 @@ class Simulation {
   void sort_particles();
   long long particle_sorts() const { return sorts_; }
   double time() const { return static_cast<double>(stepper_->steps()) * scene_.time.dt; }
-  double tGphi() const { return time() * scene_.flow.shear_rate * scene_.scene.volume_fraction; }
+  // The dimensionless time of the outputs (drivers/run_schedule.hpp: t G phi, or t over the time unit without shear).
+  double tGphi() const { return time() * time_unit(scene_).rate; }
 
  private:
   void setup_particles();

@@ -166,10 +166,11 @@ void Simulation::log(const std::string& line) {
 
 void Simulation::write_summary(double wall_time_s, const std::string& status) {
   using nlohmann::json;
-  const double G = scene_.flow.shear_rate, phi = scene_.scene.volume_fraction;
+  const TimeUnit unit = time_unit(scene_);
   auto time_or_null = [](double t) { return t < 0 ? json(nullptr) : json(t); };
-  auto tgp_or_null = [&](double t) { return t < 0 ? json(nullptr) : json(t * G * phi); };
+  auto tgp_or_null = [&](double t) { return t < 0 ? json(nullptr) : json(t * unit.rate); };
   json j;
+  j["time_unit"] = {{"name", unit.name}, {"seconds", unit.seconds()}};
   j["t_c"] = {{"N/3", time_or_null(stats_.times.t_c_third)}, {"N/100", time_or_null(stats_.times.t_c_hundredth)}};
   j["t_f"] = {{"N/3", time_or_null(stats_.times.t_f_third)}, {"N/100", time_or_null(stats_.times.t_f_hundredth)}};
   j["tGphi_c"] = {{"N/3", tgp_or_null(stats_.times.t_c_third)}, {"N/100", tgp_or_null(stats_.times.t_c_hundredth)}};
@@ -203,7 +204,7 @@ void Simulation::write_summary(double wall_time_s, const std::string& status) {
                            "sigma_xy_particles", "sigma_xy_stresslet", "sigma_xy_interparticle", "N1", "N2",
                            "n_p", "n_w", "n_clusters", "largest_cluster", "fractal_dimension", "asphericity"})
     steady[name] = column(name);
-  steady["window_tGphi"] = {t_from * G * phi, t_end * G * phi};
+  steady["window_tGphi"] = {t_from * unit.rate, t_end * unit.rate};
   j["steady"] = steady;
   j["steps"] = stepper_->steps();
   j["wall_time_s"] = wall_time_s;

@@ -17,7 +17,9 @@
 //    frictions c_a, c_b (the drags, 1/c_b = 0 for a wall) and the
 //    lubrication c(h), m = mu/(1 + c mu), mu = 1/c_a + 1/c_b, and the force
 //    on each, along the gap's opening, is -kT mu c'(h) / (1 + c mu)
-//    (the divergence of the mobility of Ermak & McCammon 1978, pair by pair).
+//    (the divergence of the mobility of Ermak & McCammon 1978, pair by pair);
+//    for a pair also the drift of the mobility's turning with the line of
+//    centres (below), -2 kT c mu / r.
 // The frictions are those of the lubrication law at the step's positions,
 // not the links of the solve (which implicit-stiff adds dt times the
 // stiff forces' stiffness to). Every number is keyed by (seed, step, ids)
@@ -48,6 +50,15 @@ inline constexpr std::uint64_t force_xy = 0, force_z = 1, torque_xy = 2, torque_
 KOKKOS_INLINE_FUNCTION Real brownian_gap_drift(Real kT, Real mu, Real c, Real slope) {
   if (!(c > Real(0))) return Real(0);
   return mu > Real(0) ? -kT * mu * slope / (Real(1) + c * mu) : -kT * slope / c;
+}
+
+// A pair's relative mobility is m n n + mu (1 - n n): lubrication slows only
+// the normal motion, and n turns with the line of centres, so the
+// divergence of the mobility also has the part (2/r)(m - mu) n, which the
+// force f on each side along the opening supplies when m f = 2 kT (m - mu)/r,
+// f = -2 kT c mu / r (it closes the gap; a wall does not turn: none there).
+KOKKOS_INLINE_FUNCTION Real brownian_pair_turning_drift(Real kT, Real mu, Real c, Real r) {
+  return -Real(2) * kT * c * mu / r;
 }
 
 // Adds the thermal forces and torques of step `step` at kT (J) to P.force
@@ -100,7 +111,8 @@ inline void add_brownian_forces(const Particles& P, const NeighborList& nl, cons
             if (!(c > Real(0))) continue;
             const Real c_j = law::stokes_drag_coefficient(viscosity, Rj);
             const Real mu = c_j > Real(0) ? mu_i + Real(1) / c_j : Real(0);
-            const Real drift = brownian_gap_drift(kT, mu, c, law::lub_normal_pair_coefficient_slope(h, R, Rj, lub));
+            const Real drift = brownian_gap_drift(kT, mu, c, law::lub_normal_pair_coefficient_slope(h, R, Rj, lub)) +
+                               brownian_pair_turning_drift(kT, mu, c, d);
             const Real xi =
                 random::normal_pair(seed, s, random::pair_subject(id(i), id(j)), brownian_stream::pair).a;
             // Along n from i to j: the noise (the partner, computing from its

@@ -155,6 +155,16 @@ TEST(BrownianMotion, PairNoiseIsEqualOppositeAlongTheNormalWithTheFluctuationDis
   add_brownian_forces(sys->P, sys->stepper->neighbors(), sys->ip, 0.0, 1e6, 0, kT293, 7);
   const std::vector<double> f = sys->force();
   EXPECT_NEAR((f[0] * e[0] + f[1] * e[1] + f[2] * e[2]) / (kT293 * slope / c), 1.0, 1e-3);
+  // With the drags, mu = 2 / (6 pi eta R): the gap's drift -kT mu c'/(1 + c mu)
+  // and the turning of the normal mobility, -2 kT c mu / r, which closes the
+  // gap (the pair's relative mobility m n n + mu (1 - n n) has the divergence
+  // (m' + 2 (m - mu)/r) n).
+  const double mu = 2 / law::stokes_drag_coefficient(sys->ip.viscosity, R), r = 2 * R + gap;
+  const double opening = -kT293 * mu * slope / (1 + c * mu) - 2 * kT293 * c * mu / r;
+  Kokkos::deep_copy(sys->P.force, 0.0);
+  add_brownian_forces(sys->P, sys->stepper->neighbors(), sys->ip, sys->ip.viscosity, 1e6, 0, kT293, 7);
+  const std::vector<double> g = sys->force();
+  EXPECT_NEAR(-(g[0] * e[0] + g[1] * e[1] + g[2] * e[2]) / opening, 1.0, 1e-3);
 }
 
 // A sphere pressed on the repulsive wall by a constant force F samples

@@ -4,6 +4,8 @@
 // scene keys it follows (docs/scenes.md).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "drivers/run_schedule.hpp"
 
 using namespace coagflow;
@@ -46,6 +48,36 @@ TEST(RunSchedule, WithoutShearOnlyTimeAndStepsEndARun) {
   // Cadences count in units of 1000 steps.
   s.output.interval_tGphi = 0.5;
   EXPECT_DOUBLE_EQ(RunSchedule::for_scene(s, false).output_dt, 500 * 1e-10);
+}
+
+TEST(RunSchedule, BrownianRunsAtRestCountInSmoluchowskiHalfLives) {
+  // Rp = 125 nm, phi = 0.01, water at 293.15 K: n0 = phi / (4/3 pi Rp^3),
+  // t_1/2 = 3 eta / (4 kT n0) (the number of rapid perikinetic coagulation halves).
+  Scene s = sheared(0, 0.01, 1e-8);
+  s.brownian.enabled = true;
+  const double kT = 1.380649e-23 * 293.15, n0 = 0.01 / (4.0 / 3.0 * 3.14159265358979 * std::pow(125e-9, 3));
+  const double half_life = 3 * 1e-3 / (4 * kT * n0);
+  const TimeUnit unit = time_unit(s);
+  EXPECT_STREQ(unit.name, "smoluchowski_half_life");
+  EXPECT_NEAR(unit.seconds(), half_life, 1e-12 * half_life);
+  EXPECT_NEAR(half_life, 0.1516, 1e-4);  // by hand: n0 = 1.222e18 m^-3, 4 kT n0 = 1.979e-2 Pa
+  s.time.end_tGphi = 2.0;  // two half-lives
+  s.output.interval_tGphi = 0.1;
+  const RunSchedule r = RunSchedule::for_scene(s, false);
+  EXPECT_EQ(r.end_step, std::llround(2 * half_life / 1e-8));
+  EXPECT_NEAR(r.output_dt, 0.1 * half_life, 1e-12 * half_life);
+  s.time.end_time = 1e-4;  // earlier
+  EXPECT_EQ(RunSchedule::for_scene(s, false).end_step, 10000);
+  // Under shear the unit is 1/(G phi) whatever the Brownian motion.
+  s.flow.shear_rate = 1e4;
+  EXPECT_STREQ(time_unit(s).name, "1/(G phi)");
+  EXPECT_DOUBLE_EQ(time_unit(s).seconds(), 1 / (1e4 * 0.01));
+  // At rest without it: 1000 steps, and end_tGphi does not end the run.
+  s.flow.shear_rate = 0;
+  s.brownian.enabled = false;
+  s.time.end_time = 0;
+  EXPECT_STREQ(time_unit(s).name, "1000 dt");
+  EXPECT_EQ(RunSchedule::for_scene(s, false).end_step, -1);
 }
 
 TEST(RunSchedule, CadencesAreInTGphiAndFluidStepsInShearTimes) {

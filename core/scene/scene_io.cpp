@@ -671,8 +671,9 @@ void validate(const Scene& s, const Context& ctx) {
   if (t.max_steps == 0) {
     c.real(t.end_tGphi > 0 || t.end_time > 0, "time.end_tGphi", t.end_tGphi,
            "time.end_tGphi and time.end_time are both 0: set one of them (or time.max_steps > 0)");
-    c.real(t.end_time > 0 || f.shear_rate > 0, "time.end_tGphi", t.end_tGphi,
-           "cannot be reached with flow.shear_rate = 0 (t G phi stays 0): set time.end_time or time.max_steps");
+    c.real(t.end_time > 0 || f.shear_rate > 0 || b.enabled, "time.end_tGphi", t.end_tGphi,
+           "cannot be reached with flow.shear_rate = 0 and brownian.enabled = false (no physical time unit; "
+           "with Brownian motion it counts Smoluchowski half-lives): set time.end_time or time.max_steps");
   }
   c.text(t.integrator == "implicit" || t.integrator == "implicit-stiff" || t.integrator == "explicit",
          "time.integrator", t.integrator, "must be \"implicit\", \"implicit-stiff\" or \"explicit\"");
