@@ -188,6 +188,8 @@ DerivedScales derive_scales(const Scene& s) {
   if (t.end_time > 0) end = t.end_time;
   if (t.end_tGphi > 0 && f.shear_rate > 0 && d.volume_fraction > 0)
     end = std::min(end, t.end_tGphi / (f.shear_rate * d.volume_fraction));
+  else if (t.end_tGphi > 0 && d.brownian && d.smoluchowski_half_life > 0)  // at rest: in half-lives (docs/outputs.md)
+    end = std::min(end, t.end_tGphi * d.smoluchowski_half_life);
   d.end_time = end;
   d.steps_estimate = t.dt > 0 ? end / t.dt : inf;
   if (t.max_steps > 0) d.steps_estimate = std::min(d.steps_estimate, static_cast<double>(t.max_steps));
