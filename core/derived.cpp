@@ -276,8 +276,8 @@ std::string brownian_stiffness_warning(const Scene& s) {
   if (!s.brownian.enabled || s.time.integrator != "implicit-stiff" || s.particles.surface_potential == 0.0) return "";
   return "warning: brownian.enabled with time.integrator = \"implicit-stiff\" and a double layer "
          "(particles.surface_potential = " + std::to_string(1e3 * s.particles.surface_potential) +
-         " mV): the linearised double-layer stiffness damps the thermal motion over the barrier, so pairs "
-         "cross it too rarely (13 % at W = 127, dt = 5e-8 s, Rp = 50 nm; docs/physics.md §10); use "
+         " mV): with the linearised double-layer stiffness in the solve, Brownian pairs cross the barrier too "
+         "rarely (13 % at W = 127, dt = 5e-8 s, Rp = 50 nm; docs/physics.md §10); use "
          "time.integrator = \"implicit\" or a smaller time.dt";
 }
 

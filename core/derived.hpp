@@ -157,7 +157,7 @@ std::string step_size_warning(const Scene& s, const DerivedScales& d);
 std::string position_precision_warning(const Scene& s, const DerivedScales& d, double position_epsilon);
 
 // A warning (empty if none) when Brownian motion meets the implicit-stiff
-// integrator's linearised double layer, which cools the barrier crossing.
+// integrator's linearised double layer, which slows the barrier crossing.
 std::string brownian_stiffness_warning(const Scene& s);
 
 // Every warning above that applies to this scene in this build (PosReal's

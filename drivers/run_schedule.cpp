@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <string>
 
 #include "core/types.hpp"
 
@@ -11,14 +10,14 @@ namespace coagflow {
 
 TimeUnit time_unit(const Scene& scene) {
   const double G = scene.flow.shear_rate, phi = scene.scene.volume_fraction;
-  if (G * phi > 0) return {"1/(G phi)", G * phi};
+  if (G * phi > 0) return {"1/(G phi)", G * phi, true};
   if (scene.brownian.enabled && phi > 0) {
     // dN/dt = -(4 kT / 3 eta) n^2 (Smoluchowski 1917): N halves at 3 eta / (4 kT n0).
     const double R = scene.particles.radius, kT = kBoltzmann * scene.brownian.temperature;
     const double n0 = phi / (4.0 / 3.0 * kPi * R * R * R);
-    return {"smoluchowski_half_life", 4 * kT * n0 / (3 * scene.flow.viscosity)};
+    return {"smoluchowski_half_life", 4 * kT * n0 / (3 * scene.flow.viscosity), true};
   }
-  return {"1000 dt", 1.0 / (1000 * scene.time.dt)};
+  return {"1000 dt", 1.0 / (1000 * scene.time.dt), false};
 }
 
 RunSchedule RunSchedule::for_scene(const Scene& scene, bool two_way) {
@@ -28,7 +27,7 @@ RunSchedule RunSchedule::for_scene(const Scene& scene, bool two_way) {
   s.dt = scene.time.dt;
   double end_t = std::numeric_limits<double>::infinity();
   if (scene.time.end_time > 0) end_t = scene.time.end_time;
-  if (scene.time.end_tGphi > 0 && std::string(unit.name) != "1000 dt")
+  if (scene.time.end_tGphi > 0 && unit.physical)
     end_t = std::min(end_t, scene.time.end_tGphi / unit.rate);
   s.end_step = std::isfinite(end_t) ? static_cast<long long>(std::llround(end_t / s.dt)) : -1;
   if (scene.time.max_steps > 0)

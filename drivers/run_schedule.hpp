@@ -16,6 +16,7 @@ namespace coagflow {
 struct TimeUnit {
   const char* name;  // "1/(G phi)", "smoluchowski_half_life" or "1000 dt"
   double rate;       // 1/s
+  bool physical;     // false for 1000 dt: then time.end_tGphi ends no run
   double seconds() const { return 1.0 / rate; }
 };
 TimeUnit time_unit(const Scene& scene);

@@ -144,9 +144,9 @@ PairCounts run_pairs(const Scene& s, double b, double q, int pairs, long long st
   }
   StepperOptions o;
   o.dt = dt;
-  // The implicit integrator: implicit-stiff's linearised double-layer
-  // stiffness damps the thermal motion over the barrier (p 13 % low at
-  // psi = 22.5 mV, dt = 5e-8 s; 3 % at 2.5e-8 s; docs/physics.md §10).
+  // The implicit integrator: with implicit-stiff's linearised double-layer
+  // stiffness in the solve the pairs cross the barrier too rarely (p 13 %
+  // low at psi = 22.5 mV, dt = 5e-8 s; 3 % at 2.5e-8 s; docs/physics.md §10).
   o.integrator = Integrator::Implicit;
   o.implicit_tolerance = 1e-6;
   auto sys = make_system(s, x, {}, {}, {}, L, StepperSetup(o));
