@@ -272,19 +272,9 @@ std::string position_precision_warning(const Scene& s, const DerivedScales& d, d
   return buf;
 }
 
-std::string brownian_stiffness_warning(const Scene& s) {
-  if (!s.brownian.enabled || s.time.integrator != "implicit-stiff" || s.particles.surface_potential == 0.0) return "";
-  return "warning: brownian.enabled with time.integrator = \"implicit-stiff\" and a double layer "
-         "(particles.surface_potential = " + std::to_string(1e3 * s.particles.surface_potential) +
-         " mV): with the linearised double-layer stiffness in the solve, Brownian pairs cross the barrier too "
-         "rarely (13 % at W = 127, dt = 5e-8 s, Rp = 50 nm; docs/physics.md §10); use "
-         "time.integrator = \"implicit\" or a smaller time.dt";
-}
-
 std::vector<std::string> scene_warnings(const Scene& s, const DerivedScales& d) {
   std::vector<std::string> out;
-  for (std::string w : {step_size_warning(s, d), position_precision_warning(s, d, std::numeric_limits<PosReal>::epsilon()),
-                        brownian_stiffness_warning(s)})
+  for (std::string w : {step_size_warning(s, d), position_precision_warning(s, d, std::numeric_limits<PosReal>::epsilon())})
     if (!w.empty()) out.push_back(std::move(w));
   return out;
 }

@@ -156,10 +156,6 @@ std::string step_size_warning(const Scene& s, const DerivedScales& d);
 // than 1 % (below one quantum it is lost). Only the all-float build warns.
 std::string position_precision_warning(const Scene& s, const DerivedScales& d, double position_epsilon);
 
-// A warning (empty if none) when Brownian motion meets the implicit-stiff
-// integrator's linearised double layer, which slows the barrier crossing.
-std::string brownian_stiffness_warning(const Scene& s);
-
 // Every warning above that applies to this scene in this build (PosReal's
 // precision), for `coagflow check` and the run log.
 std::vector<std::string> scene_warnings(const Scene& s, const DerivedScales& d);

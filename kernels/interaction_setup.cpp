@@ -37,6 +37,7 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   PairLawParams& pp = ip.pair;
   pp.hamaker = p.hamaker;
   pp.double_layer_on = p.surface_potential != 0.0;
+  pp.double_layer_in_solve = !s.brownian.enabled;
   pp.double_layer = law::make_double_layer(p.relative_permittivity, p.surface_potential, p.debye_length);
   pp.surface_energy = p.surface_energy;
   pp.Estar = law::effective_young(p.young_modulus, p.poisson_ratio, p.young_modulus, p.poisson_ratio);

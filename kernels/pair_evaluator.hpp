@@ -304,8 +304,10 @@ struct PairEvaluator {
       if (pp.double_layer_on) {
         const Real h_edl = math::max(h, Real(0)), Rstar = law::reduced_radius(Ra, Rb);
         Fn += law::edl_force(h_edl, Rstar, pp.double_layer);
-        // The double layer's restoring stiffness; van der Waals softens and stays explicit.
-        if (stiff_dt > Real(0)) add_stiffness(k, kb, n, law::edl_stiffness(h_edl, Rstar, pp.double_layer));
+        // The double layer's restoring stiffness (not with Brownian motion:
+        // PairLawParams::double_layer_in_solve); van der Waals softens and stays explicit.
+        if (stiff_dt > Real(0) && pp.double_layer_in_solve)
+          add_stiffness(k, kb, n, law::edl_stiffness(h_edl, Rstar, pp.double_layer));
       }
     }
     if (lt.normal_in_force) {

@@ -108,6 +108,13 @@ TEST(StabilityRatio, HonigsHydrodynamicsSlowTheRateMoreThanTheModelsLubrication)
   EXPECT_THROW(brownian_pair(ip, 125e-9, kT, PairHydrodynamics::Honig), std::invalid_argument);
 }
 
+TEST(StabilityRatio, BrownianScenesKeepTheDoubleLayerOutOfTheStiffSolve) {
+  Scene s = pair_scene(50e-9, 0.02, 3e-9, true);
+  EXPECT_FALSE(make_interaction_params(s, 1e-5, s.particles.radius).pair.double_layer_in_solve);
+  s.brownian.enabled = false;
+  EXPECT_TRUE(make_interaction_params(s, 1e-5, s.particles.radius).pair.double_layer_in_solve);
+}
+
 namespace {
 
 struct PairCounts {
@@ -144,10 +151,10 @@ PairCounts run_pairs(const Scene& s, double b, double q, int pairs, long long st
   }
   StepperOptions o;
   o.dt = dt;
-  // The implicit integrator: with implicit-stiff's linearised double-layer
-  // stiffness in the solve the pairs cross the barrier too rarely (p 13 %
-  // low at psi = 22.5 mV, dt = 5e-8 s; 3 % at 2.5e-8 s; docs/physics.md §10).
-  o.integrator = Integrator::Implicit;
+  // implicit-stiff, which with Brownian motion keeps the double layer out
+  // of the solve (PairLawParams::double_layer_in_solve): in it, p was 13 %
+  // low at psi = 22.5 mV, dt = 5e-8 s (docs/physics.md §10).
+  o.integrator = Integrator::ImplicitStiff;
   o.implicit_tolerance = 1e-6;
   auto sys = make_system(s, x, {}, {}, {}, L, StepperSetup(o));
   auto hx = Kokkos::create_mirror_view(sys->P.x);

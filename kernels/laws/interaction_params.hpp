@@ -14,6 +14,13 @@ struct PairLawParams {
   Real hamaker = 0;            // A_H, J
   law::DoubleLayerParams double_layer{0, 1};
   bool double_layer_on = false;
+  // Whether the implicit-stiff integrator puts the double layer's restoring
+  // stiffness k into the solve (as k dt). Not with Brownian motion: there
+  // it damps thermal and drift motion alike by 1/(1 + k dt/c), which lowers
+  // the temperature a barrier sees by that factor and its crossing rate by
+  // ~exp(-(k dt/c) U_max/kT) (13 % at W = 127, docs/physics.md §10); the
+  // Brownian step, short to resolve the Debye length, keeps k dt/c small.
+  bool double_layer_in_solve = true;
   Real surface_energy = 0;     // gamma
   Real Estar = 0, Gstar = 0;   // pair moduli
   bool adhesive = true;        // gamma > 0: JKR; else Hertz with vdW at h_min
