@@ -111,10 +111,7 @@ DerivedScales derive_scales(const Scene& s) {
     d.peclet = 6 * kPi * f.viscosity * R * R * R * f.shear_rate / kT;
     d.diffusivity = kT / (6 * kPi * f.viscosity * R);
     d.brownian_time = R * R / d.diffusivity;
-    // dN/dt = -(4 kT / 3 eta) n^2 per volume (Smoluchowski 1917, rapid
-    // perikinetic coagulation): the number halves at t = 3 eta / (4 kT n0).
-    const double n0 = s.scene.volume_fraction / (4.0 / 3.0 * kPi * R * R * R);
-    d.smoluchowski_half_life = 3 * f.viscosity / (4 * kT * n0);
+    d.smoluchowski_half_life = smoluchowski_half_life(f.viscosity, kT, R, s.scene.volume_fraction);
     d.brownian = s.brownian.enabled;
   }
 

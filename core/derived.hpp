@@ -65,6 +65,12 @@ inline double lubrication_X_sphere_wall(double eps) {  // eps = H / R (Cox & Bre
 // stiffness at contact is -dF/dH at H = 0 = pi R F0.
 inline double hydration_stiffness_at_contact(double R, double F0) { return pi * R * F0; }
 
+// Rapid perikinetic coagulation, dN/dt = -(4 kT / 3 eta) n^2 per volume
+// (Smoluchowski 1917): the number halves at 3 eta / (4 kT n0), n0 = phi / (4/3 pi R^3).
+inline double smoluchowski_half_life(double viscosity, double kT, double R, double phi) {
+  return 3 * viscosity / (4 * kT * (phi / sphere_volume(R)));
+}
+
 // Debye length from ionic strength I (mol/L): 0.304 nm / sqrt(I) (water, 25 C).
 inline double debye_length_from_ionic_strength(double I) { return 0.304e-9 / std::sqrt(I); }
 

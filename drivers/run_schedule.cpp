@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/derived.hpp"
 #include "core/types.hpp"
 
 namespace coagflow {
@@ -12,10 +13,9 @@ TimeUnit time_unit(const Scene& scene) {
   const double G = scene.flow.shear_rate, phi = scene.scene.volume_fraction;
   if (G * phi > 0) return {"1/(G phi)", G * phi, true};
   if (scene.brownian.enabled && phi > 0) {
-    // dN/dt = -(4 kT / 3 eta) n^2 (Smoluchowski 1917): N halves at 3 eta / (4 kT n0).
-    const double R = scene.particles.radius, kT = kBoltzmann * scene.brownian.temperature;
-    const double n0 = phi / (4.0 / 3.0 * kPi * R * R * R);
-    return {"smoluchowski_half_life", 4 * kT * n0 / (3 * scene.flow.viscosity), true};
+    const double kT = kBoltzmann * scene.brownian.temperature;
+    return {"smoluchowski_half_life",
+            1.0 / scales::smoluchowski_half_life(scene.flow.viscosity, kT, scene.particles.radius, phi), true};
   }
   return {"1000 dt", 1.0 / (1000 * scene.time.dt), false};
 }

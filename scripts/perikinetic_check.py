@@ -22,6 +22,37 @@ import os
 import sys
 
 
+def singlet_replay(run, n, rc, d12, t_end):
+    """Replays a run's events.csv from n free singles and returns
+    (exposure, weighted, observed): the singlet pairs' exposure
+    sum N1 (N1 - 1) / 2 dt (s), the same with Smoluchowski's transient factor
+    1 + Rc / sqrt(pi D12 t) integrated exactly over each interval, and the
+    singlet-singlet collisions (rows `aggregation 1;1`)."""
+    def transient(t1, t2):
+        return (t2 - t1) + 2 * rc / math.sqrt(math.pi * d12) * (math.sqrt(t2) - math.sqrt(t1))
+
+    singles, t_last, exposure, weighted, observed = n, 0.0, 0.0, 0.0, 0
+
+    def expose(t):
+        nonlocal exposure, weighted, t_last
+        pairs = singles * (singles - 1) / 2
+        exposure += pairs * (t - t_last)
+        weighted += pairs * transient(t_last, t)
+        t_last = t
+
+    with open(os.path.join(run, "events.csv")) as f:
+        for e in csv.DictReader(f):
+            expose(float(e["t"]))
+            before = [int(x) for x in e["sizes_before"].split(";")] if e["sizes_before"] else []
+            after = [int(x) for x in e["sizes_after"].split(";")] if e["sizes_after"] else []
+            if e["kind"] == "aggregation" and sorted(before)[:2] == [1, 1]:
+                observed += 1
+            if e["kind"] in ("aggregation", "breakage", "erosion"):
+                singles += after.count(1) - before.count(1)
+    expose(t_end)
+    return exposure, weighted, observed
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
@@ -36,23 +67,8 @@ def main():
     d12 = 2 * kt / (6 * math.pi * eta * rp)
     rc = 2 * rp
     beta0 = 4 * math.pi * d12 * rc
-
-    def integral(t1, t2):
-        return beta0 * ((t2 - t1) + 2 * rc / math.sqrt(math.pi * d12) * (math.sqrt(t2) - math.sqrt(t1)))
-
-    singles, t_last, expected, observed = n, 0.0, 0.0, 0
-    with open(os.path.join(run, "events.csv")) as f:
-        for e in csv.DictReader(f):
-            t = float(e["t"])
-            expected += singles * (singles - 1) / 2 / volume * integral(t_last, t)
-            t_last = t
-            before = [int(x) for x in e["sizes_before"].split(";")] if e["sizes_before"] else []
-            after = [int(x) for x in e["sizes_after"].split(";")] if e["sizes_after"] else []
-            if e["kind"] == "aggregation" and sorted(before)[:2] == [1, 1]:
-                observed += 1
-            if e["kind"] in ("aggregation", "breakage", "erosion"):
-                singles += after.count(1) - before.count(1)
-    expected += singles * (singles - 1) / 2 / volume * integral(t_last, t_end)
+    _, weighted, observed = singlet_replay(run, n, rc, d12, t_end)
+    expected = beta0 / volume * weighted
     ratio = observed / expected
     print(f"{run}: t = {t_end:.3g} s, singlet collisions {observed}, Smoluchowski {expected:.1f} "
           f"(steady rate alone {n * (n - 1) / 2 / volume * beta0 * t_end:.1f}); "

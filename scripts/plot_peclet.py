@@ -27,6 +27,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from perikinetic_check import singlet_replay  # noqa: E402  (this folder is on sys.path)
+
 K_B = 1.380649e-23
 
 
@@ -34,16 +36,15 @@ def main():
     if len(sys.argv) != 4:
         sys.exit(__doc__)
     sweep, rates, out = sys.argv[1:]
-    runs = {}
+    runs = {}  # shear rate -> [(run folder, summary)]
     for path in sorted(glob.glob(os.path.join(sweep, "*", "summary.json"))):
         with open(path) as f:
             s = json.load(f)
-        if s["status"] != "finished":
-            continue
-        runs.setdefault(float(s["scene"]["flow"]["shear_rate"]), []).append(s)
+        if s["status"] == "finished":
+            runs.setdefault(float(s["scene"]["flow"]["shear_rate"]), []).append((os.path.dirname(path), s))
     if not runs:
         sys.exit(f"{sweep}: no finished runs")
-    scene = next(iter(runs.values()))[0]["scene"]
+    scene = next(iter(runs.values()))[0][1]["scene"]
     R, eta = scene["particles"]["radius"], scene["flow"]["viscosity"]
     phi, kT = scene["scene"]["volume_fraction"], K_B * scene["brownian"]["temperature"]
     n0 = phi / (4 / 3 * math.pi * R ** 3)
@@ -63,54 +64,28 @@ def main():
         s = (-b + math.sqrt(b * b + 4 * a * 0.01)) / (2 * a)
         return s * s
 
-    def transient_factor(run_dir, T):
+    def transient_factor(run_dir, summary):
         """Smoluchowski's 1 + Rc / sqrt(pi D12 t) averaged over the run with
-        the singlet pairs' exposure N1 (N1 - 1) / 2 as weight (N1 from the
-        run's events.csv): the perikinetic rate that run should show."""
-        def integral(t1, t2):
-            return (t2 - t1) + 2 * rc / math.sqrt(math.pi * d12) * (math.sqrt(t2) - math.sqrt(t1))
-        singles, t_last, weighted, exposure = None, 0.0, 0.0, 0.0
-        with open(os.path.join(run_dir, "events.csv")) as f:
-            for e in csv.DictReader(f):
-                if singles is None:
-                    singles = n_particles
-                t = float(e["t"])
-                w = singles * (singles - 1) / 2
-                weighted += w * integral(t_last, t)
-                exposure += w * (t - t_last)
-                t_last = t
-                before = [int(x) for x in e["sizes_before"].split(";")] if e["sizes_before"] else []
-                after = [int(x) for x in e["sizes_after"].split(";")] if e["sizes_after"] else []
-                singles += after.count(1) - before.count(1)
-        singles = n_particles if singles is None else singles
-        w = singles * (singles - 1) / 2
-        weighted += w * integral(t_last, T)
-        exposure += w * (T - t_last)
+        its singlet pairs' exposure as weight: the perikinetic rate that run
+        should show."""
+        T = summary["steps"] * summary["scene"]["time"]["dt"]
+        exposure, weighted, _ = singlet_replay(run_dir, summary["n_particles"], rc, d12, T)
         return weighted / exposure
-
-    n_particles = next(iter(runs.values()))[0]["n_particles"]
-    dirs = {}
-    for path in sorted(glob.glob(os.path.join(sweep, "*", "summary.json"))):
-        with open(path) as f:
-            s = json.load(f)
-        if s["status"] == "finished":
-            dirs.setdefault(float(s["scene"]["flow"]["shear_rate"]), []).append(os.path.dirname(path))
 
     with open(os.path.join(rates, "rates_by_group.csv")) as f:
         groups = {float(r["flow.shear_rate"]): r for r in csv.DictReader(f)}
     table = []
     for G in sorted(runs):
-        T = max(r["steps"] * r["scene"]["time"]["dt"] for r in runs[G])
+        T = max(r["steps"] * r["scene"]["time"]["dt"] for _, r in runs[G])
         g = groups.get(G)
-        tcs = [r["t_c"]["N/100"] for r in runs[G] if r["t_c"]["N/100"] is not None]
+        tcs = [r["t_c"]["N/100"] for _, r in runs[G] if r["t_c"]["N/100"] is not None]
         table.append({
             "shear_rate": G, "Pe": peclet(G), "runs": len(runs[G]), "t_end_s": T,
             "beta_11_over_peri": float(g["beta_11"]) / beta_p if g else math.nan,
             "lo": float(g["beta_11_lo"]) / beta_p if g else math.nan,
             "hi": float(g["beta_11_hi"]) / beta_p if g else math.nan,
             "collisions": int(g["aggregations"]) if g else 0,
-            "peri_with_transient": sum(transient_factor(d, r["steps"] * r["scene"]["time"]["dt"])
-                                       for d, r in zip(dirs[G], runs[G])) / len(runs[G]),
+            "peri_with_transient": sum(transient_factor(d, r) for d, r in runs[G]) / len(runs[G]),
             "ortho": beta_o(G) / beta_p,
             "t_c_over_half_life": sum(tcs) / len(tcs) / half_life if tcs else math.nan,
             "t_c_spread": (max(tcs) - min(tcs)) / 2 / half_life if len(tcs) > 1 else 0.0,
