@@ -96,7 +96,9 @@ DerivedScales derive_scales(const Scene& s) {
   const auto& lub = s.lubrication;
   if (lub.enabled) {
     const double drag = 6 * pi * f.viscosity * p.radius;
-    const double c_pair = drag * (lubrication_X_equal_spheres(lub.eps_in) - lubrication_X_equal_spheres(lub.eps_out));
+    const double c_pair = lub.pair_normal == "honig"
+                              ? drag * lubrication_honig_equal_spheres(lub.eps_in)
+                              : drag * (lubrication_X_equal_spheres(lub.eps_in) - lubrication_X_equal_spheres(lub.eps_out));
     const double c_wall = drag * (lubrication_X_sphere_wall(lub.eps_in) - lubrication_X_sphere_wall(lub.eps_out));
     d.lubrication_rate_pair = c_pair / d.pair.m_star;
     d.lubrication_rate_wall = c_wall / d.mass;

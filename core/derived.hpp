@@ -56,6 +56,9 @@ inline double lubrication_X_equal_spheres(double eps) {  // eps = h / R
   const double l = std::log(1 / eps);
   return 1 / (4 * eps) + (9.0 / 40.0) * l + (3.0 / 112.0) * eps * l;
 }
+// Honig et al.'s pair resistance (lubrication.pair_normal = "honig"), same units:
+// c / (6 pi eta R) = (beta - 1)/2, beta - 1 = (9 eps + 2)/(6 eps^2 + 4 eps).
+inline double lubrication_honig_equal_spheres(double eps) { return 0.5 * (9 * eps + 2) / (6 * eps * eps + 4 * eps); }
 inline double lubrication_X_sphere_wall(double eps) {  // eps = H / R (Cox & Brenner)
   const double l = std::log(1 / eps);
   return 1 / eps + 0.2 * l + (1.0 / 21.0) * eps * l;

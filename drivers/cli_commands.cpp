@@ -68,9 +68,13 @@ static void print_stability_ratio(const Scene& s, const InteractionParams& ip, c
   std::printf("perikinetic stability (Fuchs, docs/physics.md §10):\n"
               "  stability ratio W (the model)       %.4g  (lubrication %s)\n"
               "  W without hydrodynamic interaction  %.4g\n",
-              W, ip.lubrication ? "on" : "off", stability_ratio(brownian_pair(ip, R, kT, PairHydrodynamics::None)));
+              W,
+              !ip.lubrication               ? "off"
+              : ip.lub.honig_reach > Real(0) ? "on, Honig's pair resistance to lubrication.honig_reach"
+                                             : "on, Jeffrey-Onishi's squeeze inside lubrication.eps_out",
+              stability_ratio(brownian_pair(ip, R, kT, PairHydrodynamics::None)));
   if (ip.pair.hamaker > 0)
-    std::printf("  W with Honig's hydrodynamics        %.4g  (Hamaker energy, exact two-sphere resistance)\n",
+    std::printf("  W with Honig's hydrodynamics        %.4g  (Hamaker energy, the untapered resistance)\n",
                 stability_ratio(brownian_pair(ip, R, kT, PairHydrodynamics::Honig, PairEnergy::Hamaker)));
   std::printf("  slow perikinetic half-life W t1/2   %.4g s\n", W * d.smoluchowski_half_life);
 }

@@ -28,6 +28,14 @@ double join_gap(Solve&& solve, const std::string& keys) {
                                 "colloid's (docs/scenes.md gives the defaults)");
   }
 }
+// The largest gap with a pair lubrication resistance (radii up to
+// R (1 + 2 spread), where placement clamps them): eps_out R_min, or with the
+// Honig law honig_reach R_h (kernels/laws/lubrication.hpp).
+double pair_lubrication_reach(const Scene& s) {
+  const auto& l = s.lubrication;
+  return (l.pair_normal == "honig" ? l.honig_reach : l.eps_out) * s.particles.radius *
+         (1.0 + 2.0 * s.scene.radius_spread);
+}
 }  // namespace
 
 InteractionParams make_interaction_params(const Scene& s, double L, double R) {
@@ -97,14 +105,15 @@ InteractionParams make_interaction_params(const Scene& s, double L, double R) {
   ip.lubrication_tangential = s.lubrication.tangential;
   ip.brownian_kT = s.brownian.enabled ? Real(kBoltzmann * s.brownian.temperature) : Real(0);
   ip.brownian_seed = static_cast<unsigned long long>(s.scene.seed);
-  ip.lub = law::LubricationParams{Real(s.flow.viscosity), Real(s.lubrication.eps_in), Real(s.lubrication.eps_out)};
+  ip.lub = law::LubricationParams{Real(s.flow.viscosity), Real(s.lubrication.eps_in), Real(s.lubrication.eps_out),
+                                  s.lubrication.pair_normal == "honig" ? Real(s.lubrication.honig_reach) : Real(0)};
   ip.viscosity = s.flow.viscosity;
   ip.shear_rate = s.flow.shear_rate;
   ip.box = L;
 
   // Reach of the pair laws (surface gap): DLVO, lubrication window, JKR break.
   double reach = pp.dlvo_cutoff_gap;
-  if (ip.lubrication) reach = std::max(reach, s.lubrication.eps_out * R * (1.0 + 2.0 * s.scene.radius_spread));
+  if (ip.lubrication) reach = std::max(reach, pair_lubrication_reach(s));
   if (pp.adhesive) {
     const law::JkrScales js = law::jkr_scales(p.surface_energy, 0.5 * R, pp.Estar);
     reach = std::max(reach, 1.01 * double(js.deltaC));
@@ -128,7 +137,7 @@ void check_neighbour_reach(const Scene& s, const InteractionParams& ip) {
   if (list <= 0.5 * L) return;
   // Which law sets the reach (make_interaction_params takes the largest).
   const auto& p = s.particles;
-  const double lubrication = ip.lubrication ? s.lubrication.eps_out * R * (1.0 + 2.0 * s.scene.radius_spread) : 0.0;
+  const double lubrication = ip.lubrication ? pair_lubrication_reach(s) : 0.0;
   const double dlvo = ip.pair.dlvo_cutoff_gap;
   std::string what;
   if (ip.pair_reach_gap > 1.000001 * std::max(dlvo, lubrication))
@@ -139,6 +148,9 @@ void check_neighbour_reach(const Scene& s, const InteractionParams& ip) {
            number(p.hamaker) + ", 'particles.surface_potential' = " + number(p.surface_potential) +
            ", 'particles.debye_length' = " + number(p.debye_length) + ") cuts DLVO off at a gap of " +
            number(ip.pair.dlvo_cutoff_gap) + " m";
+  else if (s.lubrication.pair_normal == "honig")
+    what = "key 'lubrication.honig_reach' = " + number(s.lubrication.honig_reach) +
+           " (with 'lubrication.pair_normal' = \"honig\") gives the lubrication a reach of " + number(lubrication) + " m";
   else
     what = "key 'lubrication.eps_out' = " + number(s.lubrication.eps_out) + " gives the lubrication a reach of " +
            number(lubrication) + " m";

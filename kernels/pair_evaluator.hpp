@@ -271,7 +271,7 @@ struct PairEvaluator {
         contact ? (had_contact ? kPairContact : kPairFormed) : (had_contact ? kPairBroken : kPairNoContact);
 
     law::PairLubricationTerms lt;
-    if (lub_on && h < lub.eps_out * Rmin) {
+    if (lub_on && h < law::lub_normal_pair_reach(Ra, Rb, lub)) {
       const Real c = law::lub_normal_pair_coefficient(h, Ra, Rb, lub);
       links.coefficient(k) = links.coefficient(kb) = c;
       store3(links.normal, k, n);

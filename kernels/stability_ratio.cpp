@@ -88,10 +88,8 @@ double BrownianPair::resistance_ratio(double h) const {
       const double c = double(law::lub_normal_pair_coefficient(Real(h), Real(radius), Real(radius), lubrication));
       return 1.0 + 2.0 * c / double(law::stokes_drag_coefficient(Real(viscosity), Real(radius)));
     }
-    case PairHydrodynamics::Honig: {
-      const double u = h / radius;
-      return (6 * u * u + 13 * u + 2) / (6 * u * u + 4 * u);
-    }
+    case PairHydrodynamics::Honig:  // unclamped and untapered: the reference
+      return 1.0 + double(law::honig_beta_minus_one(Real(h / radius)));
   }
   return 1.0;
 }
@@ -133,14 +131,15 @@ double fuchs_integral(const BrownianPair& pair, double r_from, double r_to) {
   // lubrication clamp and window, the DLVO cut-off, the double layer's
   // decay. Beyond `far` g is 1/r² to the precision that matters (exactly
   // so for the model's laws, which end at finite gaps).
-  std::vector<double> breaks = {pair.law.h0, pair.lubrication.eps_in * R, pair.lubrication.eps_out * R};
+  const double lubrication_reach = double(law::lub_normal_pair_reach(Real(R), Real(R), pair.lubrication));
+  std::vector<double> breaks = {pair.law.h0, pair.lubrication.eps_in * R, lubrication_reach, 0.5 * lubrication_reach};
   if (pair.law.double_layer_on) {
     const double debye = 1.0 / double(pair.law.double_layer.kappa);
     for (double m : {1.0, 4.0, 16.0, 64.0}) breaks.push_back(m * debye);
   }
   const bool finite_range = pair.energy_form == PairEnergy::Model &&
                             pair.hydrodynamics != PairHydrodynamics::Honig;
-  const double far = finite_range ? std::max({double(pair.law.dlvo_cutoff_gap), pair.lubrication.eps_out * R, 1e-3 * R})
+  const double far = finite_range ? std::max({double(pair.law.dlvo_cutoff_gap), lubrication_reach, 1e-3 * R})
                                   : 1e4 * R;
   breaks.push_back(far);
   const double h_from = r_from - 2 * R, h_to = std::min(r_to - 2 * R, far);

@@ -17,11 +17,11 @@ namespace coagflow {
 // The hydrodynamic interaction of the pair's relative radial motion.
 enum class PairHydrodynamics {
   None,   // β = 1: freely draining spheres (Smoluchowski, Fuchs)
-  Model,  // β = 1 + 2 c(h) / (6 π η R): the model's normal squeeze
-          // lubrication between two Stokes-dragged spheres (its window and
-          // inner clamp, kernels/laws/lubrication.hpp)
+  Model,  // β = 1 + 2 c(h) / (6 π η R): the model's normal pair resistance
+          // between two Stokes-dragged spheres (the squeeze in its window,
+          // or Honig's tapered to honig_reach; kernels/laws/lubrication.hpp)
   Honig,  // β = (6u² + 13u + 2) / (6u² + 4u), u = h/R: Honig, Roebersen &
-          // Wiersema's (1971) fit to the exact two-sphere resistance
+          // Wiersema's (1971) fit to the exact two-sphere resistance, untapered
 };
 
 // The pair's energy as a function of the surface gap.

@@ -301,4 +301,18 @@ TEST(BrownianMotion, LubricationSlopesMatchFiniteDifferences) {
     EXPECT_EQ(law::lub_normal_pair_coefficient_slope(0.6 * R, R, Rj, lub), 0.0);
     EXPECT_EQ(law::lub_normal_wall_coefficient_slope(-1e-9, R, lub), 0.0);
   }
+  // Honig's resistance, out to 8 R_h, through its taper from 4 R_h.
+  law::LubricationParams honig = lub;
+  honig.honig_reach = 8;
+  for (double Rj : {R, 0.6 * R}) {
+    const double a = 2 * R * Rj / (R + Rj);
+    for (double u : {0.02, 0.3, 1.0, 3.0, 4.5, 6.0, 7.9}) {
+      const double h = u * a, dh = 1e-6 * h;
+      const double fd = (law::lub_normal_pair_coefficient(h + dh, R, Rj, honig) -
+                         law::lub_normal_pair_coefficient(h - dh, R, Rj, honig)) / (2 * dh);
+      EXPECT_NEAR(law::lub_normal_pair_coefficient_slope(h, R, Rj, honig) / fd, 1.0, 1e-6) << u;
+    }
+    EXPECT_EQ(law::lub_normal_pair_coefficient_slope(0.005 * std::min(R, Rj), R, Rj, honig), 0.0);
+    EXPECT_EQ(law::lub_normal_pair_coefficient_slope(8.1 * a, R, Rj, honig), 0.0);
+  }
 }

@@ -182,10 +182,10 @@ int compare_records_with_slots(const TestSystem& s, double& largest_slide, doubl
       for (int c = 0; c < 3; ++c) {
         EXPECT_EQ(slide(a, slot, c), springs(r, c));
         EXPECT_EQ(roll(a, slot, c), springs(r, 3 + c));
-        largest_slide = std::max(largest_slide, std::abs(springs(r, c)));
+        largest_slide = std::max(largest_slide, double(std::abs(springs(r, c))));
       }
       EXPECT_EQ(twist(a, slot), springs(r, 6));
-      largest_twist = std::max(largest_twist, std::abs(springs(r, 6)));
+      largest_twist = std::max(largest_twist, double(std::abs(springs(r, 6))));
       ++compared;
     }
   return compared;

@@ -145,6 +145,72 @@ TEST(LubricationNormalPair, NonNegativeAndFinite) {
 
 // -------------------------------------------------------------- normal wall
 
+// ------------------------------------------- Honig's two-sphere resistance
+
+namespace {
+LubricationParams honig(Real reach) {
+  LubricationParams p = kParams;
+  p.honig_reach = reach;
+  return p;
+}
+// Batchelor (1976): the relative mobility of two equal spheres along their
+// line of centres, G = A11 - A12 = 1 - 3/(2 rho) + 1/rho^3 - 15/(4 rho^4)
+// + O(rho^-6), rho = r/a; Honig's beta is 1/G.
+Real batchelor_G(Real rho) {
+  return 1 - 3 / (2 * rho) + 1 / (rho * rho * rho) - 15 / (4 * rho * rho * rho * rho);
+}
+}  // namespace
+
+// The pair resistance c makes beta = 1 + 2c/(6 pi eta a): near contact it is
+// the squeeze's 6 pi eta a^2/(4h), far away Batchelor's two-sphere mobility.
+TEST(LubricationHonigPair, IsTheSqueezeAtContactAndBatchelorsMobilityFarAway) {
+  const Real R = 125e-9;
+  LubricationParams p = honig(50);
+  p.eps_in = 1e-6;  // no clamp in the range looked at
+  for (Real u : {1e-4, 3e-4}) {
+    const Real h = u * R;
+    EXPECT_NEAR(lub_normal_pair_coefficient(h, R, R, p) * h / (six_pi_eta_R(R) * R / 4), 1.0, 4 * u) << u;  // 1 + 3u
+  }
+  for (Real u : {8.0, 12.0, 20.0}) {
+    const Real beta = 1 + 2 * lub_normal_pair_coefficient(u * R, R, R, p) / six_pi_eta_R(R);
+    EXPECT_NEAR(1 / beta, batchelor_G(2 + u), 5e-3 * batchelor_G(2 + u)) << u;
+  }
+  // Unequal spheres: symmetric bit for bit, and the squeeze's leading
+  // 6 pi eta (Ri Rj/(Ri + Rj))^2 / h.
+  const Real Rj = 0.4 * R, h = 1e-4 * Rj;
+  EXPECT_EQ(lub_normal_pair_coefficient(h, R, Rj, p), lub_normal_pair_coefficient(h, Rj, R, p));
+  const Real reduced = R * Rj / (R + Rj);
+  EXPECT_NEAR(lub_normal_pair_coefficient(h, R, Rj, p) * h / (6 * kPi * kParams.viscosity * reduced * reduced), 1.0,
+              1e-3);
+}
+
+TEST(LubricationHonigPair, TaperIsContinuousAndEndsAtTheReach) {
+  const Real R = 125e-9, Rj = 0.7 * R, a = 2 * R * Rj / (R + Rj);
+  const LubricationParams p = honig(8), untapered = honig(50);
+  EXPECT_DOUBLE_EQ(lub_normal_pair_reach(R, Rj, p), 8 * a);
+  EXPECT_DOUBLE_EQ(lub_normal_pair_reach(R, Rj, kParams), 0.5 * Rj);
+  for (Real u : {0.02, 0.5, 2.0, 3.999})  // untouched below half the reach
+    EXPECT_EQ(lub_normal_pair_coefficient(u * a, R, Rj, p), lub_normal_pair_coefficient(u * a, R, Rj, untapered));
+  EXPECT_EQ(lub_normal_pair_coefficient(8 * a, R, Rj, p), 0);
+  EXPECT_EQ(lub_normal_pair_coefficient(20 * a, R, Rj, p), 0);
+  // Continuous at both ends of the taper, and falling across it.
+  for (Real u : {4.0, 8.0}) {
+    const Real below = lub_normal_pair_coefficient(u * a * (1 - 1e-7), R, Rj, p);
+    const Real above = lub_normal_pair_coefficient(u * a * (1 + 1e-7), R, Rj, p);
+    EXPECT_NEAR(below, above, 1e-5 * lub_normal_pair_coefficient(4 * a, R, Rj, p)) << u;
+  }
+  Real last = lub_normal_pair_coefficient(4 * a, R, Rj, p);
+  for (int k = 1; k <= 40; ++k) {
+    const Real c = lub_normal_pair_coefficient((4 + 0.1 * k) * a, R, Rj, p);
+    EXPECT_LT(c, last) << k;
+    last = c;
+  }
+  // Clamped at eps_in R_min like the squeeze (JKR contacts included).
+  const Real c_in = lub_normal_pair_coefficient(kParams.eps_in * Rj, R, Rj, p);
+  EXPECT_EQ(lub_normal_pair_coefficient(-1e-9, R, Rj, p), c_in);
+  EXPECT_EQ(lub_normal_pair_coefficient(0.5 * kParams.eps_in * Rj, R, Rj, p), c_in);
+}
+
 TEST(LubricationNormalWall, CoxBrennerFormulaAndLeadingTerm) {
   const Real R = 125e-9;
   for (Real e : {0.01, 0.02, 0.1, 0.4}) {

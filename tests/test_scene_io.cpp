@@ -133,6 +133,8 @@ TEST(SceneIo, MalformedScenesAreRejectedNamingTheKey) {
       {"[lubrication]\neps_in = 0.5\n", "lubrication.eps_in", "< lubrication.eps_out"},
       {"[lubrication]\neps_in = 0.7\neps_out = 0.6\n", "lubrication.eps_in", "< lubrication.eps_out"},
       {"[lubrication]\neps_out = 1.5\n", "lubrication.eps_out", "<= 1"},
+      {"[lubrication]\npair_normal = \"oseen\"\n", "lubrication.pair_normal", "\"honig\""},
+      {"[lubrication]\nhonig_reach = 0.5\n", "lubrication.honig_reach", "[1, 50]"},
       {"[scene]\npositions = \"/nonexistent/coagflow/positions.csv\"\n", "scene.positions", "file not found"},
       {"[scene]\nradius_spread = 0.6\n", "scene.radius_spread", "[0, 0.5]"},
       {"[output]\nsteady_window = 0\n", "output.steady_window", "(0, 1]"},

@@ -10,7 +10,10 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <stdexcept>
+#include <string>
 
+#include "kernels/interaction_setup.hpp"
 #include "kernels/stability_ratio.hpp"
 #include "test_support.hpp"
 
@@ -108,11 +111,61 @@ TEST(StabilityRatio, HonigsHydrodynamicsSlowTheRateMoreThanTheModelsLubrication)
   EXPECT_THROW(brownian_pair(ip, 125e-9, kT, PairHydrodynamics::Honig), std::invalid_argument);
 }
 
+// lubrication.pair_normal = "honig" gives the model Honig's resistance, near
+// and far, tapered to zero from honig_reach/2 to honig_reach: its W is
+// Honig's to the energy's regularisation and the tail beyond the reach
+// (with van der Waals alone 1.1 % low at the default reach 8, 0.1 % high
+// at 16; the Jeffrey-Onishi squeeze is 38 % low), and with a barrier
+// (psi = 12 mV, kappa^-1 = 10 nm: W = 30; +1 %, the squeeze 14 % low).
+TEST(StabilityRatio, TheHonigPairResistanceGivesHonigsRate) {
+  for (double psi : {0.0, 0.012}) {
+    Scene s = pair_scene(125e-9, psi, 10e-9, true);
+    const double kT = kBoltzmann * s.brownian.temperature;
+    const double honig = stability_ratio(
+        brownian_pair(make_interaction_params(s, 1e-5, 125e-9), 125e-9, kT, PairHydrodynamics::Honig, PairEnergy::Hamaker));
+    auto W = [&](const char* law, double reach) {
+      s.lubrication.pair_normal = law;
+      s.lubrication.honig_reach = reach;
+      return stability_ratio(brownian_pair(make_interaction_params(s, 1e-5, 125e-9), 125e-9, kT, PairHydrodynamics::Model));
+    };
+    const double squeeze = W("jeffrey-onishi", 8), reach8 = W("honig", 8), reach16 = W("honig", 16);
+    std::printf("psi = %.0f mV: W = %.4g (Honig), %.4g (model, Honig to 8 R), %.4g (to 16 R), %.4g (squeeze)\n",
+                psi * 1e3, honig, reach8, reach16, squeeze);
+    EXPECT_NEAR(reach8 / honig, 1.0, 0.02) << psi;
+    EXPECT_NEAR(reach16 / honig, 1.0, 0.02) << psi;
+    if (psi == 0) {
+      EXPECT_LT(reach8, reach16);  // the tail left out beyond the reach
+    }
+    EXPECT_LT(squeeze, (psi == 0 ? 0.7 : 0.9) * honig) << psi;  // the barrier narrows the gap
+  }
+}
+
 TEST(StabilityRatio, BrownianScenesKeepTheDoubleLayerOutOfTheStiffSolve) {
   Scene s = pair_scene(50e-9, 0.02, 3e-9, true);
   EXPECT_FALSE(make_interaction_params(s, 1e-5, s.particles.radius).pair.double_layer_in_solve);
   s.brownian.enabled = false;
   EXPECT_TRUE(make_interaction_params(s, 1e-5, s.particles.radius).pair.double_layer_in_solve);
+}
+
+// Honig's resistance reaches honig_reach R: the pair laws' reach, so the
+// neighbour list, widen to it, and a box too small for that list is refused
+// naming the key.
+TEST(StabilityRatio, TheHonigResistanceSetsThePairReach) {
+  Scene s = pair_scene(50e-9, 0, 3e-9, true);
+  const double R = s.particles.radius;
+  const double squeeze_reach = make_interaction_params(s, 1e-5, R).pair_reach_gap;
+  s.lubrication.pair_normal = "honig";
+  const InteractionParams ip = make_interaction_params(s, 1e-5, R);
+  EXPECT_LT(squeeze_reach, 3 * R);
+  EXPECT_DOUBLE_EQ(ip.pair_reach_gap, 8 * R);
+  EXPECT_NO_THROW(check_neighbour_reach(s, ip));
+  const InteractionParams small = make_interaction_params(s, 16 * R, R);
+  try {
+    check_neighbour_reach(s, small);
+    ADD_FAILURE() << "a 16 R box holds no neighbour list of 2R + 8R + skin";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lubrication.honig_reach"), std::string::npos) << e.what();
+  }
 }
 
 namespace {
@@ -126,10 +179,15 @@ struct PairCounts {
 // Brownian dynamics of `pairs` independent pairs, each released at centre
 // distance b in a random direction about its own lattice site: when its
 // spheres touch (r <= 2R) or drift apart to q, the outcome is counted and the
-// pair is released again. The sites are far enough apart (and from the
-// walls) that no two pairs interact.
+// pair is released again. After `steps` no trial starts that is counted, but
+// those under way run to their end: a trial cut off when the run ends is
+// more often a long one (an escape, here), and leaving those out made p
+// 3 % high with Honig's resistance at 4 trials a pair. The sites are far
+// enough apart (and from the walls) that no two pairs interact (Honig's
+// resistance reaches further).
 PairCounts run_pairs(const Scene& s, double b, double q, int pairs, long long steps, double dt) {
-  const double R = s.particles.radius, spacing = q + 4 * R;
+  const double R = s.particles.radius;
+  const double spacing = q + 4 * R + (s.lubrication.pair_normal == "honig" ? s.lubrication.honig_reach * R : 0.0);
   const int side = int(std::ceil(std::cbrt(double(pairs))));
   const double L = (side + 1) * spacing;
   std::mt19937_64 rng(12345);
@@ -160,7 +218,10 @@ PairCounts run_pairs(const Scene& s, double b, double q, int pairs, long long st
   auto hx = Kokkos::create_mirror_view(sys->P.x);
   auto hv = Kokkos::create_mirror_view(sys->P.v);
   PairCounts counts;
-  for (long long step = 0; step < steps; ++step) {
+  std::vector<char> counted(pairs, 1);  // the pair's trial under way is counted
+  int under_way = pairs;
+  const long long last_step = 20 * steps;
+  for (long long step = 0; under_way > 0 && step < last_step; ++step) {
     sys->step();
     Kokkos::deep_copy(hx, sys->P.x);
     bool released = false;
@@ -170,7 +231,11 @@ PairCounts run_pairs(const Scene& s, double b, double q, int pairs, long long st
       for (int d = 0; d < 3; ++d) r2 += (hx(j, d) - hx(i, d)) * (hx(j, d) - hx(i, d));
       const bool touched = r2 <= 4 * R * R, escaped = r2 >= q * q;
       if (!touched && !escaped) continue;
-      (touched ? counts.touched : counts.escaped)++;
+      if (counted[k]) (touched ? counts.touched : counts.escaped)++;
+      if (counted[k] && step >= steps) {  // its next trials are not counted
+        counted[k] = 0;
+        --under_way;
+      }
       double xk[6];
       place(k, xk);
       if (!released) Kokkos::deep_copy(hv, sys->P.v);
@@ -186,6 +251,7 @@ PairCounts run_pairs(const Scene& s, double b, double q, int pairs, long long st
       sys->stepper->rebuild_neighbors();
     }
   }
+  EXPECT_EQ(under_way, 0) << "trials still under way after " << last_step << " steps";
   for (int i = 0; i < 2 * pairs; ++i) EXPECT_EQ(sys->contacts_of(i), 0) << "particle " << i << " formed a contact";
   return counts;
 }
@@ -201,10 +267,8 @@ void expect_theory(const char* what, const Scene& s, double b, double q, int pai
               "W = %.3f measured, %.3f theory\n",
               what, c.touched, c.escaped, p, se, expected, contact_probability(drained, b, q), W_measured, W);
   EXPECT_GT(c.touched, 100);
-  // 3.5 standard errors and 2 % for the step: without a barrier p's bias
-  // is O(dt), +2.1 % at dt = 1e-7 s, +1.4 % at 5e-8 s, +0.7 % at 3e-8 s.
-  // Without the pair's turning drift p is 10 % low, without lubrication
-  // 25 % high.
+  // 3.5 standard errors and 2 % for the step's O(dt) bias. Without the
+  // pair's turning drift p is about 10 % low, without lubrication 25 % high.
   EXPECT_NEAR(p, expected, 3.5 * se + 0.02 * expected) << what;
 }
 
@@ -233,5 +297,26 @@ TEST(StabilityRatio, BrownianPairsCrossADoubleLayerBarrierAsFuchsSaysOverADecade
     char what[64];
     std::snprintf(what, sizeof what, "psi = %.1f mV", psi[k] * 1e3);
     expect_theory(what, s, 2.1 * R, 2.6 * R, 500, steps[k], 5e-8);
+  }
+}
+
+// Honig's pair resistance (lubrication.pair_normal = "honig") in the same
+// pairs: it slows the approach more than the squeeze does (beta = 4.65
+// against 2.91 at h = 0.2 R), and its drift through the whole resistance
+// must still give Fuchs' splitting probability; without a barrier and with
+// psi = 20 mV.
+TEST(StabilityRatio, BrownianPairsWithHonigsResistanceTouchAsFuchsSays) {
+  const double psi[2] = {0.0, 0.02};
+  const long long steps[2] = {10000, 10000};
+  for (int k = 0; k < 2; ++k) {
+    Scene s = pair_scene(50e-9, psi[k], 3e-9, true);
+    s.lubrication.pair_normal = "honig";
+    const double R = s.particles.radius;
+    char what[64];
+    std::snprintf(what, sizeof what, "Honig, psi = %.1f mV", psi[k] * 1e3);
+    if (k == 0)
+      expect_theory(what, s, 2.2 * R, 2.6 * R, 500, steps[k], 2.5e-8);
+    else
+      expect_theory(what, s, 2.1 * R, 2.6 * R, 500, steps[k], 5e-8);
   }
 }

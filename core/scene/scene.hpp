@@ -69,6 +69,10 @@ struct LubricationSection {
   double eps_in = 0.01;            // lubrication.eps_in
   double eps_out = 0.5;            // lubrication.eps_out
   bool tangential = false;         // lubrication.tangential
+  // lubrication.pair_normal: "jeffrey-onishi" (the squeeze inside eps_in..eps_out) or
+  // "honig" (Honig et al. 1971's two-sphere resistance out to honig_reach; docs/physics.md §5)
+  std::string pair_normal = "jeffrey-onishi";
+  double honig_reach = 8;          // lubrication.honig_reach, gap / R where "honig" ends
 };
 
 struct BrownianSection {

@@ -89,6 +89,10 @@ const Key kKeys[] = {
     {"lubrication", "eps_in", Kind::Real, COAGFLOW_FIELD(lubrication, eps_in), "inner gap clamp / R [choice]"},
     {"lubrication", "eps_out", Kind::Real, COAGFLOW_FIELD(lubrication, eps_out), "outer gap / R [choice]"},
     {"lubrication", "tangential", Kind::Bool, COAGFLOW_FIELD(lubrication, tangential), "log-term shear lubrication"},
+    {"lubrication", "pair_normal", Kind::Text, COAGFLOW_FIELD(lubrication, pair_normal),
+     "\"jeffrey-onishi\" (near field) or \"honig\" (near and far field)"},
+    {"lubrication", "honig_reach", Kind::Real, COAGFLOW_FIELD(lubrication, honig_reach),
+     "gap / R where the \"honig\" resistance ends"},
 
     {"brownian", "enabled", Kind::Bool, COAGFLOW_FIELD(brownian, enabled), "thermal forces and torques"},
     {"brownian", "temperature", Kind::Real, COAGFLOW_FIELD(brownian, temperature), "T, K"},
@@ -654,6 +658,10 @@ void validate(const Scene& s, const Context& ctx) {
   c.real(l.eps_in > 0 && l.eps_in < l.eps_out, "lubrication.eps_in", l.eps_in,
          "must be > 0 and < lubrication.eps_out = " + format_real(l.eps_out));
   c.real(l.eps_out <= 1, "lubrication.eps_out", l.eps_out, "must be > lubrication.eps_in and <= 1");
+  c.text(l.pair_normal == "jeffrey-onishi" || l.pair_normal == "honig", "lubrication.pair_normal", l.pair_normal,
+         "must be \"jeffrey-onishi\" or \"honig\"");
+  c.real(l.honig_reach >= 1 && l.honig_reach <= 50, "lubrication.honig_reach", l.honig_reach,
+         "must be in [1, 50] (gap / R; the resistance tapers to zero from half of it)");
 
   const auto& b = s.brownian;
   c.real(b.temperature > 0 && b.temperature <= 1e4, "brownian.temperature", b.temperature, "must be in (0, 1e4] K");

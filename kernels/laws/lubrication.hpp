@@ -28,6 +28,10 @@ struct LubricationParams {
   Real viscosity;  // fluid viscosity eta_f (Pa s)
   Real eps_in;     // inner clamp, in units of the smaller radius [choice: 0.01]
   Real eps_out;    // outer cut-off, in units of the smaller radius [choice: 0.5]
+  // 0: the pair's normal resistance is Jeffrey-Onishi's squeeze inside the
+  // window above. > 0: Honig's two-sphere resistance over the whole range,
+  // tapered to zero between honig_reach/2 and honig_reach (gap / R_h, below).
+  Real honig_reach = 0;
 };
 
 // Jeffrey-Onishi normal squeeze X(xi) for spheres of radius ratio
@@ -93,6 +97,71 @@ KOKKOS_INLINE_FUNCTION SqueezeTerms pair_squeeze_terms(Real Ri, Real Rj) {
 
 }  // namespace detail
 
+// Honig, Roebersen & Wiersema (1971): two equal spheres of radius a
+// approaching along their line of centres under equal and opposite forces
+// move apart at 2 D0 / beta(u), u = h/a, with
+//   beta(u) = (6u^2 + 13u + 2) / (6u^2 + 4u),
+// a fit to Brenner's exact result that holds from contact (beta ~ 1/(2u), the
+// squeeze's 6 pi eta a^2/(4h)) to far away (beta - 1 ~ 3/(2u), the two
+// spheres' long-range interaction). As a pair resistance on top of both
+// drags (each 6 pi eta a), beta = 1 + 2c/(6 pi eta a), so c = 3 pi eta a (beta - 1).
+// Unequal spheres use a = R_h = 2 R_i R_j/(R_i + R_j), which keeps the
+// squeeze's leading 6 pi eta (R_i R_j/(R_i + R_j))^2/h.
+KOKKOS_INLINE_FUNCTION Real honig_beta_minus_one(Real u) {
+  return (Real(9) * u + Real(2)) / (Real(6) * u * u + Real(4) * u);
+}
+KOKKOS_INLINE_FUNCTION Real honig_beta_slope(Real u) {  // d beta / du
+  const Real q = Real(6) * u * u + Real(4) * u;
+  return -(Real(54) * u * u + Real(24) * u + Real(8)) / (q * q);
+}
+
+namespace detail {
+
+// The Honig law's taper: 1 below u_reach/2, 0 beyond u_reach, a smoothstep
+// between (so c and dc/dh are continuous, which the Brownian drift needs);
+// its slope in u through `slope`.
+KOKKOS_INLINE_FUNCTION Real honig_taper(Real u, Real u_reach, Real& slope) {
+  const Real a = Real(0.5) * u_reach;
+  slope = Real(0);
+  if (!(u > a)) return Real(1);
+  if (!(u < u_reach)) return Real(0);
+  const Real t = (u - a) / (u_reach - a);
+  slope = -Real(6) * t * (Real(1) - t) / (u_reach - a);
+  return Real(1) - t * t * (Real(3) - Real(2) * t);
+}
+
+KOKKOS_INLINE_FUNCTION Real honig_radius(Real Ri, Real Rj) { return Real(2) * Ri * Rj / (Ri + Rj); }
+
+}  // namespace detail
+
+// The gap up to which a pair has a normal resistance: eps_out R_min, or
+// with the Honig law honig_reach R_h.
+KOKKOS_INLINE_FUNCTION Real lub_normal_pair_reach(Real Ri, Real Rj, LubricationParams p) {
+  return p.honig_reach > Real(0) ? p.honig_reach * detail::honig_radius(Ri, Rj) : p.eps_out * math::min(Ri, Rj);
+}
+
+// Honig's pair resistance (above), clamped at h_in = eps_in R_min like the
+// squeeze, tapered to zero at honig_reach R_h. Symmetric in i <-> j.
+KOKKOS_INLINE_FUNCTION Real lub_honig_pair_coefficient(Real h, Real Ri, Real Rj, LubricationParams p) {
+  const Real a = detail::honig_radius(Ri, Rj);
+  const Real u = math::max(h, p.eps_in * math::min(Ri, Rj)) / a;
+  if (!(u < p.honig_reach)) return Real(0);  // also 0 for NaN
+  Real ds;
+  const Real s = detail::honig_taper(u, p.honig_reach, ds);
+  return Real(3) * Real(kPi) * p.viscosity * a * honig_beta_minus_one(u) * s;
+}
+
+// dc/dh of lub_honig_pair_coefficient: 0 beyond the reach and where the gap is clamped.
+KOKKOS_INLINE_FUNCTION Real lub_honig_pair_coefficient_slope(Real h, Real Ri, Real Rj, LubricationParams p) {
+  if (!(h > p.eps_in * math::min(Ri, Rj))) return Real(0);
+  const Real a = detail::honig_radius(Ri, Rj);
+  const Real u = h / a;
+  if (!(u < p.honig_reach)) return Real(0);
+  Real ds;
+  const Real s = detail::honig_taper(u, p.honig_reach, ds);
+  return Real(3) * Real(kPi) * p.viscosity * (honig_beta_slope(u) * s + honig_beta_minus_one(u) * ds);
+}
+
 // Normal squeeze of a pair: c = 6 pi eta R_i [X(xi) - X(xi_out)], F_i = -c (w.n) n.
 // 6 pi eta R_i X(xi, R_j/R_i) is symmetric under i <-> j (the JO coefficients
 // are palindromic), so it is evaluated in the symmetric variables
@@ -100,8 +169,10 @@ KOKKOS_INLINE_FUNCTION SqueezeTerms pair_squeeze_terms(Real Ri, Real Rj) {
 //   R_i g1 = 2 p^2/s^3,  R_i g2 = p (s^2 + 5p)/(5 s^3),
 //   R_i g3 = ((s^2 - 2p)^2 + 18 p s^2 - 67 p^2)/(42 s^3),
 // which makes c(h, Ri, Rj) == c(h, Rj, Ri) bit for bit, so the two
-// orientations of a pair give exactly opposite forces.
+// orientations of a pair give exactly opposite forces. With honig_reach > 0
+// it is Honig's resistance instead (lub_honig_pair_coefficient).
 KOKKOS_INLINE_FUNCTION Real lub_normal_pair_coefficient(Real h, Real Ri, Real Rj, LubricationParams p) {
+  if (p.honig_reach > Real(0)) return lub_honig_pair_coefficient(h, Ri, Rj, p);
   Real xi, xi_out;
   if (!detail::pair_window(h, Ri, Rj, p, xi, xi_out)) return Real(0);
   const detail::SqueezeTerms t = detail::pair_squeeze_terms(Ri, Rj);
@@ -131,6 +202,7 @@ KOKKOS_INLINE_FUNCTION Real lub_normal_wall_coefficient(Real H, Real R, Lubricat
 // dX/dxi = -A/xi^2 - B/xi + C (ln(1/xi) - 1). The Brownian drift of a
 // lubricated pair needs it (kernels/brownian_forces.hpp).
 KOKKOS_INLINE_FUNCTION Real lub_normal_pair_coefficient_slope(Real h, Real Ri, Real Rj, LubricationParams p) {
+  if (p.honig_reach > Real(0)) return lub_honig_pair_coefficient_slope(h, Ri, Rj, p);
   Real xi, xi_out;
   if (!detail::pair_window(h, Ri, Rj, p, xi, xi_out)) return Real(0);
   if (!(h > p.eps_in * math::min(Ri, Rj))) return Real(0);
