@@ -14,6 +14,7 @@
 #include "core/derived.hpp"
 #include "core/scene/scene_io.hpp"
 #include "drivers/scene_file.hpp"
+#include "scratch_path.hpp"
 
 namespace fs = std::filesystem;
 using namespace coagflow;
@@ -33,7 +34,7 @@ std::string error_of(const std::string& text, const std::vector<std::string>& ov
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("coagflow_test_scene_io_" + name);
+  const fs::path dir = coagflow::testing::scratch_path("scene_io_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

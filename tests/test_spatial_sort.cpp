@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -21,6 +22,7 @@
 #include "drivers/simulation.hpp"
 #include "kernels/contact_seeding.hpp"
 #include "kernels/laws/jkr.hpp"
+#include "scratch_path.hpp"
 #include "snapshot_reader.hpp"
 #include "test_support.hpp"
 
@@ -364,7 +366,7 @@ struct RunResult {
 RunResult run_scene(Scene scene, int sort_every, const std::string& name) {
   scene.time.sort_every = sort_every;
   RunOptions opt;
-  opt.run_dir = (fs::temp_directory_path() / ("coagflow_test_sort_" + name)).string();
+  opt.run_dir = coagflow::testing::scratch_path("sort_" + name).string();
   opt.force = true;
   opt.progress = false;
   fs::remove_all(opt.run_dir);
@@ -438,7 +440,12 @@ Scene small_scene() {
     if (!free_at(qx, qy, qz)) continue;
     x.insert(x.end(), {px, py, pz, qx, qy, qz});
   }
-  const std::string path = (fs::temp_directory_path() / "coagflow_test_sort_pairs.csv").string();
+  // Read by every run of this process, removed when it ends.
+  static const struct PositionsFile {
+    std::string path = coagflow::testing::scratch_path("sort_pairs").string() + ".csv";
+    ~PositionsFile() { std::remove(path.c_str()); }
+  } file;
+  const std::string& path = file.path;
   std::ofstream out(path);
   out.precision(17);
   out << "x,y,z\n";
@@ -494,7 +501,7 @@ double resume_difference(int sort_every, long long* sorts_after_resume) {
   s.time.max_steps = 200;
   s.time.sort_every = sort_every;
   RunOptions opt;
-  opt.run_dir = (fs::temp_directory_path() / "coagflow_test_sort_split").string();
+  opt.run_dir = coagflow::testing::scratch_path("sort_split").string();
   opt.force = true;
   opt.progress = false;
   fs::remove_all(opt.run_dir);

@@ -23,6 +23,7 @@
 
 #include "core/scene/scene_io.hpp"
 #include "drivers/simulation.hpp"
+#include "scratch_path.hpp"
 
 namespace fs = std::filesystem;
 using namespace coagflow;
@@ -98,7 +99,7 @@ snapshot_interval_tGphi = 1000
                                     "time.end_time=" + std::to_string(end_time),
                                     "output.interval_tGphi=" + std::to_string(end_time * 1e6 * phi / 20)});
   RunOptions opt;
-  opt.run_dir = (fs::temp_directory_path() / ("coagflow_test_suspension_" + name)).string();
+  opt.run_dir = coagflow::testing::scratch_path("suspension_" + name).string();
   opt.force = true;
   opt.progress = false;
   fs::remove_all(opt.run_dir);
