@@ -77,6 +77,9 @@ static void print_stability_ratio(const Scene& s, const InteractionParams& ip, c
     std::printf("  W with Honig's hydrodynamics        %.4g  (Hamaker energy, the untapered resistance)\n",
                 stability_ratio(brownian_pair(ip, R, kT, PairHydrodynamics::Honig, PairEnergy::Hamaker)));
   std::printf("  slow perikinetic half-life W t1/2   %.4g s\n", W * d.smoluchowski_half_life);
+  const double K = crowding_coefficient(brownian_pair(ip, R, kT, PairHydrodynamics::Model));
+  std::printf("  self-mobility the pair resistances take  %.3g (K phi, K = %.3g; exact hydrodynamics 1.83 phi = %.3g)\n",
+              K * d.volume_fraction, K, 1.83 * d.volume_fraction);
 }
 
 int command_check(const std::string& scene_path, const std::vector<std::string>& overrides) {
@@ -93,6 +96,8 @@ int command_check(const std::string& scene_path, const std::vector<std::string>&
     const DerivedScales d = derive_scales(s);
     std::printf("%s: valid scene\n%s", scene_path.c_str(), format_scales(d).c_str());
     for (const std::string& warning : scene_warnings(s, d)) std::printf("%s\n", warning.c_str());
+    if (const std::string w = crowding_warning(ip, s.particles.radius, d.volume_fraction); !w.empty())
+      std::printf("%s\n", w.c_str());
     std::printf("interaction cut-offs:\n"
                 "  DLVO join gap h0 (pair)            %.4g m\n"
                 "  DLVO cut-off gap (pair)             %.4g m  (centre distance %.3f Rp)\n"

@@ -24,6 +24,7 @@
 #include "kernels/contact_seeding.hpp"
 #include "kernels/interaction_setup.hpp"
 #include "kernels/particle_stress.hpp"
+#include "kernels/stability_ratio.hpp"
 
 namespace fs = std::filesystem;
 
@@ -186,7 +187,11 @@ void Simulation::open_run_folder(const RunSchedule& schedule) {
        << ip_.pair_reach_gap << " m, neighbour pairs = " << stepper_->neighbors().total_pairs() / 2
        << ", spatial sort " << (scene_.time.sort_every > 0 ? "every " + std::to_string(scene_.time.sort_every) + " steps" : "off");
   log(head.str() + (opt_.resume ? "\nresumed at step " + std::to_string(stepper_->steps()) : ""));
-  for (const std::string& warning : scene_warnings(scene_, derive_scales(scene_))) {
+  const DerivedScales scales = derive_scales(scene_);
+  std::vector<std::string> warnings = scene_warnings(scene_, scales);
+  if (std::string w = crowding_warning(ip_, scene_.particles.radius, scales.volume_fraction); !w.empty())
+    warnings.push_back(std::move(w));
+  for (const std::string& warning : warnings) {
     log(warning);
     std::fprintf(stderr, "coagflow: %s\n", warning.c_str());
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -187,6 +188,42 @@ double stability_ratio_from_contact_probability(const BrownianPair& pair, double
   if (!(p > 0) || !(p <= 1))
     throw std::invalid_argument("stability_ratio_from_contact_probability: p must be in (0, 1]");
   return 2 * pair.radius * (fuchs_integral(pair, b, q) * (1 - p) / p + fuchs_integral(pair, b, kInfinity));
+}
+
+double crowding_coefficient(const BrownianPair& pair) {
+  if (!pair.lubrication_on) return 0.0;
+  BrownianPair model = pair;
+  model.hydrodynamics = PairHydrodynamics::Model;
+  const double R = pair.radius;
+  const double reach = double(law::lub_normal_pair_reach(Real(R), Real(R), pair.lubrication));
+  // In the gap u = h/R: (2 + u)² (β − 1)/(2β), flat below the clamp.
+  auto f = [&](double u) {
+    const double beta = model.resistance_ratio(u * R);
+    return (2 + u) * (2 + u) * (beta - 1) / (2 * beta);
+  };
+  const double u_in = pair.lubrication.eps_in, u_reach = reach / R;
+  double sum = f(u_in) * u_in;  // the clamped gaps, one value
+  for (double lo : {u_in, 0.5 * u_reach}) {
+    const double hi = lo == u_in ? 0.5 * u_reach : u_reach;
+    if (hi > lo) sum += log_panels(f, lo, hi);
+  }
+  return sum;
+}
+
+std::string crowding_warning(const InteractionParams& ip, double radius, double volume_fraction) {
+  if (!ip.lubrication || !(ip.lub.honig_reach > 0)) return "";
+  const double K = crowding_coefficient(brownian_pair(ip, radius, 1.0, PairHydrodynamics::Model));
+  if (!(K * volume_fraction > 0.05)) return "";
+  char buf[600];
+  std::snprintf(buf, sizeof buf,
+                "warning: lubrication.pair_normal = \"honig\" adds Honig's far-field resistance pair by pair (to "
+                "lubrication.honig_reach = %.3g R): at phi = %.3g the neighbours take %.0f %% of each sphere's "
+                "short-time self-mobility (K phi, K = %.3g), where the exact many-sphere hydrodynamics take %.1f %% "
+                "(1.83 phi); it is sound below phi = %.2g (K phi = 0.05): lower phi or honig_reach, or use "
+                "\"jeffrey-onishi\" (docs/physics.md §5)",
+                double(ip.lub.honig_reach), volume_fraction, 100 * K * volume_fraction, K, 183 * volume_fraction,
+                0.05 / K);
+  return buf;
 }
 
 }  // namespace coagflow

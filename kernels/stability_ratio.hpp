@@ -10,6 +10,8 @@
 // samples directly. U is the pair's DLVO energy and β = D∞ / D_rr(r) the
 // relative radial resistance. Host-only set-up code; the energies are the
 // kernels' laws (kernels/laws/).
+#include <string>
+
 #include "kernels/laws/interaction_params.hpp"
 
 namespace coagflow {
@@ -70,5 +72,22 @@ double contact_probability(const BrownianPair& pair, double b, double q);
 // (Northrup, Allison & McCammon's b-surface method, their free-diffusion
 // formula when g = 1/r² beyond b).
 double stability_ratio_from_contact_probability(const BrownianPair& pair, double b, double q, double p);
+
+// What the pair resistances, summed over the neighbours of a uniform
+// suspension, take from a sphere's short-time self-mobility, to first
+// order in the volume fraction: D_s / D0 = 1 - K phi with
+//   K = ∫ (r/R)² (β − 1) / (2β) d(r/R)
+// (a free neighbour at r takes c/(c_d + 2c) = (β − 1)/(2β) of the mobility
+// along the line of centres; a third of it on average over directions).
+// The exact many-sphere hydrodynamics give K = 1.83 (Batchelor 1976); the
+// pairwise sum of a long-range resistance counts far more (K = 24 for
+// Honig's to 8 R): it is sound only where K phi is small. β of
+// PairHydrodynamics::Model; 0 without lubrication.
+double crowding_coefficient(const BrownianPair& pair);
+
+// A warning ("" if none) for Honig's resistance (lubrication.pair_normal =
+// "honig") where K phi > 0.05: the pairwise sum then slows every sphere far
+// more than the exact many-sphere hydrodynamics do.
+std::string crowding_warning(const InteractionParams& ip, double radius, double volume_fraction);
 
 }  // namespace coagflow

@@ -9,10 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "kernels/brownian_forces.hpp"
 #include "kernels/laws/hydration.hpp"
 #include "kernels/laws/lubrication.hpp"
+#include "kernels/stability_ratio.hpp"
 #include "test_support.hpp"
 
 using namespace coagflow;
@@ -315,4 +317,111 @@ TEST(BrownianMotion, LubricationSlopesMatchFiniteDifferences) {
     EXPECT_EQ(law::lub_normal_pair_coefficient_slope(0.005 * std::min(R, Rj), R, Rj, honig), 0.0);
     EXPECT_EQ(law::lub_normal_pair_coefficient_slope(8.1 * a, R, Rj, honig), 0.0);
   }
+}
+
+// Honig's far-field resistance summed pair by pair (lubrication.pair_normal
+// = "honig") slows every sphere of a suspension: a free neighbour at r takes
+// (beta - 1)/(2 beta) of the mobility along the line of centres, so a
+// sphere's short-time diffusivity is D0 [1 - sum_j (beta_j - 1)/(6 beta_j)]
+// to first order, on average 1 - K phi (crowding_coefficient: K = 24 at
+// honig_reach = 8, where the exact many-sphere hydrodynamics give 1.83),
+// and with the resistances summed (below) a little less slowed. 1000 spheres at
+// phi = 0.01, no forces: the mean-squared displacement over windows of 20
+// steps with the resistance, against the same spheres and noise without it.
+TEST(BrownianMotion, HonigsPairwiseResistanceSlowsASuspensionAsItsSumSays) {
+  Scene s = coagflow::testing::quiet_scene(true);
+  s.particles.hamaker = 0;
+  s.particles.surface_energy = 0;
+  s.brownian.enabled = true;
+  s.lubrication.pair_normal = "honig";
+  const int n = 1000;
+  const double R = s.particles.radius, phi = 0.01, dt = 2.5e-8;
+  const double L = std::cbrt(n * 4.0 / 3.0 * M_PI * R * R * R / phi);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uni(0, 1);
+  std::vector<double> x;
+  while (int(x.size()) < 3 * n) {  // random, 0.1 R apart at least, 12 R from the walls
+    const double p[3] = {L * uni(rng), 12 * R + (L - 24 * R) * uni(rng), L * uni(rng)};
+    bool free = true;
+    for (std::size_t k = 0; free && k < x.size(); k += 3) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        double d = p[a] - x[k + a];
+        if (a != 1) d -= L * std::round(d / L);
+        d2 += d * d;
+      }
+      free = d2 > (2.1 * R) * (2.1 * R);
+    }
+    if (free) x.insert(x.end(), p, p + 3);
+  }
+  StepperOptions o;
+  o.dt = dt;
+  o.integrator = Integrator::ImplicitStiff;
+  o.implicit_tolerance = 1e-8;
+  auto msd = [&](bool resistance, double* predicted) {
+    Scene t = s;
+    t.lubrication.enabled = resistance;
+    auto sys = make_system(t, x, {}, {}, {}, L, StepperSetup(o));
+    const law::LubricationParams lub = make_interaction_params(s, L, R).lub;
+    const double c_d = law::stokes_drag_coefficient(s.flow.viscosity, R);
+    // The configuration's own prediction, at the start and the end: each
+    // sphere's resistance c_d (1 + sum_j e_j n_j n_j), a free neighbour's
+    // link in series with its drag, e_j = (beta_j - 1)/(beta_j + 1) (exact
+    // for one neighbour: mobility along n (1 - (beta - 1)/(2 beta))/c_d);
+    // the mean of a third of the trace of its inverse.
+    auto slowing = [&](const std::vector<double>& y) {
+      double sum = 0;
+      for (int i = 0; i < n; ++i) {
+        double A[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+        for (int j = 0; j < n; ++j) {
+          if (i == j) continue;
+          double d[3], d2 = 0;
+          for (int a = 0; a < 3; ++a) {
+            d[a] = y[3 * j + a] - y[3 * i + a];
+            if (a != 1) d[a] -= L * std::round(d[a] / L);
+            d2 += d[a] * d[a];
+          }
+          const double r = std::sqrt(d2);
+          const double beta = 1 + 2 * law::lub_normal_pair_coefficient(r - 2 * R, R, R, lub) / c_d;
+          const double e = (beta - 1) / (beta + 1);
+          for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) A[a][b] += e * d[a] * d[b] / d2;
+        }
+        const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                           A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                           A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+        const double trace_inverse = (A[1][1] * A[2][2] - A[1][2] * A[2][1]) + (A[0][0] * A[2][2] - A[0][2] * A[2][0]) +
+                                     (A[0][0] * A[1][1] - A[0][1] * A[1][0]);
+        sum += trace_inverse / (3 * det);
+      }
+      return sum / n;
+    };
+    const double before = slowing(sys->x());
+    double sum = 0;
+    long long samples = 0;
+    std::vector<double> x0 = sys->x();
+    for (int w = 0; w < 30; ++w) {
+      sys->run(20);
+      const std::vector<double> x1 = sys->x();
+      for (std::size_t k = 0; k < x1.size(); ++k) {
+        double d = x1[k] - x0[k];
+        if (k % 3 != 1) d -= L * std::round(d / L);
+        sum += d * d;
+        ++samples;
+      }
+      x0 = x1;
+    }
+    *predicted = 0.5 * (before + slowing(sys->x()));
+    return sum / double(samples);
+  };
+  double predicted = 0, ignored = 0;
+  const double with = msd(true, &predicted), without = msd(false, &ignored);
+  const double first_order =
+      1 - phi * crowding_coefficient(brownian_pair(make_interaction_params(s, L, R), R, kT293, PairHydrodynamics::Model));
+  std::printf("D_s/D0 = %.4f measured, %.4f from the configuration's summed resistances, 1 - K phi = %.4f\n",
+              with / without, predicted, first_order);
+  EXPECT_LT(predicted, 0.85);  // a large effect: 1.83 phi would be 0.018
+  // 90000 squared displacements a run, the same noise in both: ~0.5 %.
+  EXPECT_NEAR(with / without, predicted, 0.02);
+  EXPECT_NEAR(with / without, first_order, 0.04);  // what `coagflow check` and the warning say
 }
