@@ -3,7 +3,8 @@
 // forces before the implicit solve, which takes every friction they match:
 //  - Stokes drag and fluid torque: per particle, sqrt(2 kT c / dt) times a
 //    standard normal per component (c = 6 pi eta R, 8 pi eta R^3);
-//  - normal squeeze lubrication of a pair, c_ij(h) (kernels/laws/lubrication.hpp):
+//  - the normal resistance of a pair, c_ij(h) (the squeeze, or Honig's;
+//    kernels/laws/lubrication.hpp):
 //    sqrt(2 kT c_ij / dt) xi_ij along the line of centres, the same xi_ij
 //    for both (keyed by both ids) along n from each to the other, so the
 //    pair's noise is equal and opposite (the pairwise noise of dissipative
