@@ -201,13 +201,9 @@ double crowding_coefficient(const BrownianPair& pair) {
     const double beta = model.resistance_ratio(u * R);
     return (2 + u) * (2 + u) * (beta - 1) / (2 * beta);
   };
-  const double u_in = pair.lubrication.eps_in, u_reach = reach / R;
-  double sum = f(u_in) * u_in;  // the clamped gaps, one value
-  for (double lo : {u_in, 0.5 * u_reach}) {
-    const double hi = lo == u_in ? 0.5 * u_reach : u_reach;
-    if (hi > lo) sum += log_panels(f, lo, hi);
-  }
-  return sum;
+  // The clamped gaps (one value), then panels split where a taper starts.
+  const double u_in = pair.lubrication.eps_in, u_mid = 0.5 * reach / R, u_reach = reach / R;
+  return f(u_in) * u_in + log_panels(f, u_in, u_mid) + log_panels(f, u_mid, u_reach);
 }
 
 std::string crowding_warning(const InteractionParams& ip, double radius, double volume_fraction) {

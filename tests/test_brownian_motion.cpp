@@ -48,6 +48,26 @@ std::unique_ptr<coagflow::testing::TestSystem> free_spheres(int n, double dt, do
 
 double unwrapped(double d, double L) { return d - L * std::round(d / L); }
 
+// The mean over particles and axes of the squared displacement in each of
+// `windows` windows of `steps` steps (displacements far below L, so the
+// nearest image on every axis).
+double mean_square_displacement(coagflow::testing::TestSystem& sys, int windows, int steps, double L) {
+  double sum = 0;
+  long long samples = 0;
+  std::vector<double> x0 = sys.x();
+  for (int w = 0; w < windows; ++w) {
+    sys.run(steps);
+    const std::vector<double> x1 = sys.x();
+    for (std::size_t k = 0; k < x1.size(); ++k) {
+      const double d = unwrapped(x1[k] - x0[k], L);
+      sum += d * d;
+      ++samples;
+    }
+    x0 = x1;
+  }
+  return sum / double(samples);
+}
+
 }  // namespace
 
 // Backward Euler makes the velocity an AR(1) sequence, v' = a v + noise with
@@ -64,20 +84,7 @@ TEST(BrownianMotion, FreeSpheresDiffuseAtStokesEinsteinsRate) {
   const double R = sys->scene.particles.radius, eta = sys->scene.flow.viscosity;
   const double D = kT293 / (6 * M_PI * eta * R);
   sys->run(50);  // from rest to the thermal velocities
-  double sum = 0;
-  long long samples = 0;
-  std::vector<double> x0 = sys->x();
-  for (int w = 0; w < 20; ++w) {
-    sys->run(100);
-    const std::vector<double> x1 = sys->x();
-    for (std::size_t k = 0; k < x1.size(); ++k) {
-      const double d = unwrapped(x1[k] - x0[k], L);
-      sum += d * d;
-      ++samples;
-    }
-    x0 = x1;
-  }
-  const double per_axis = sum / double(samples);
+  const double per_axis = mean_square_displacement(*sys, 20, 100, L);
   const double m = 4.0 / 3.0 * M_PI * R * R * R * sys->scene.particles.density;
   const double a = m / (m + 6 * M_PI * eta * R * dt), n = 100;
   const double memory = 2 * a * (1 - std::pow(a, n)) / (n * (1 - a * a));
@@ -339,19 +346,22 @@ TEST(BrownianMotion, HonigsPairwiseResistanceSlowsASuspensionAsItsSumSays) {
   const double L = std::cbrt(n * 4.0 / 3.0 * M_PI * R * R * R / phi);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> uni(0, 1);
+  // From a to b, the nearest image in x and z (y has the walls).
+  auto separation = [L](const double* a, const double* b, double d[3]) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = b[k] - a[k];
+      if (k != 1) d[k] = unwrapped(d[k], L);
+      d2 += d[k] * d[k];
+    }
+    return d2;
+  };
   std::vector<double> x;
   while (int(x.size()) < 3 * n) {  // random, 0.1 R apart at least, 12 R from the walls
     const double p[3] = {L * uni(rng), 12 * R + (L - 24 * R) * uni(rng), L * uni(rng)};
     bool free = true;
-    for (std::size_t k = 0; free && k < x.size(); k += 3) {
-      double d2 = 0;
-      for (int a = 0; a < 3; ++a) {
-        double d = p[a] - x[k + a];
-        if (a != 1) d -= L * std::round(d / L);
-        d2 += d * d;
-      }
-      free = d2 > (2.1 * R) * (2.1 * R);
-    }
+    double d[3];
+    for (std::size_t k = 0; free && k < x.size(); k += 3) free = separation(&x[k], p, d) > (2.1 * R) * (2.1 * R);
     if (free) x.insert(x.end(), p, p + 3);
   }
   StepperOptions o;
@@ -375,12 +385,8 @@ TEST(BrownianMotion, HonigsPairwiseResistanceSlowsASuspensionAsItsSumSays) {
         double A[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
         for (int j = 0; j < n; ++j) {
           if (i == j) continue;
-          double d[3], d2 = 0;
-          for (int a = 0; a < 3; ++a) {
-            d[a] = y[3 * j + a] - y[3 * i + a];
-            if (a != 1) d[a] -= L * std::round(d[a] / L);
-            d2 += d[a] * d[a];
-          }
+          double d[3];
+          const double d2 = separation(&y[3 * i], &y[3 * j], d);
           const double r = std::sqrt(d2);
           const double beta = 1 + 2 * law::lub_normal_pair_coefficient(r - 2 * R, R, R, lub) / c_d;
           const double e = (beta - 1) / (beta + 1);
@@ -397,22 +403,9 @@ TEST(BrownianMotion, HonigsPairwiseResistanceSlowsASuspensionAsItsSumSays) {
       return sum / n;
     };
     const double before = slowing(sys->x());
-    double sum = 0;
-    long long samples = 0;
-    std::vector<double> x0 = sys->x();
-    for (int w = 0; w < 30; ++w) {
-      sys->run(20);
-      const std::vector<double> x1 = sys->x();
-      for (std::size_t k = 0; k < x1.size(); ++k) {
-        double d = x1[k] - x0[k];
-        if (k % 3 != 1) d -= L * std::round(d / L);
-        sum += d * d;
-        ++samples;
-      }
-      x0 = x1;
-    }
+    const double per_axis = mean_square_displacement(*sys, 30, 20, L);
     *predicted = 0.5 * (before + slowing(sys->x()));
-    return sum / double(samples);
+    return per_axis;
   };
   double predicted = 0, ignored = 0;
   const double with = msd(true, &predicted), without = msd(false, &ignored);

@@ -306,17 +306,14 @@ TEST(StabilityRatio, BrownianPairsCrossADoubleLayerBarrierAsFuchsSaysOverADecade
 // must still give Fuchs' splitting probability; without a barrier and with
 // psi = 20 mV.
 TEST(StabilityRatio, BrownianPairsWithHonigsResistanceTouchAsFuchsSays) {
-  const double psi[2] = {0.0, 0.02};
-  const long long steps[2] = {10000, 10000};
+  // The release distances and steps of the two tests above.
+  const double psi[2] = {0.0, 0.02}, release[2] = {2.2, 2.1}, dt[2] = {2.5e-8, 5e-8};
   for (int k = 0; k < 2; ++k) {
     Scene s = pair_scene(50e-9, psi[k], 3e-9, true);
     s.lubrication.pair_normal = "honig";
     const double R = s.particles.radius;
     char what[64];
     std::snprintf(what, sizeof what, "Honig, psi = %.1f mV", psi[k] * 1e3);
-    if (k == 0)
-      expect_theory(what, s, 2.2 * R, 2.6 * R, 500, steps[k], 2.5e-8);
-    else
-      expect_theory(what, s, 2.1 * R, 2.6 * R, 500, steps[k], 5e-8);
+    expect_theory(what, s, release[k] * R, 2.6 * R, 500, 10000, dt[k]);
   }
 }
