@@ -529,12 +529,23 @@ void ImplicitHydrodynamics::scatter_coupled(const Particles& P) {
 // the rows of A, warm-started from v (the old velocities, which the system
 // moves only a little per step). Two kernels per iteration, each fused with
 // its reductions: (p = z + beta p, A p, p.Ap), then (v, r, z = D r, r.r, r.z).
+//
+// Converged once the residual is `tolerance` times the warm start's. That
+// residual, b - A v^n, is the net force on each particle at its old
+// velocities, so the test bounds the error of the step's velocity change
+// in any frame. Measured against |b| instead (|b| ~ M |v| / dt: the
+// particles' own momentum), a loose tolerance is met by the warm start
+// itself wherever particles are heavy and fast, and the step then changes
+// no velocity: 0.2 iterations a step at Rp = 400 nm, G = 1e6 and 1e-4,
+// and 28 % more particles in clusters than with the converged solve
+// (docs/integrators.md). The floor, 16 machine epsilons of |b|, is what
+// round-off in A v leaves.
 double ImplicitHydrodynamics::run_cg(const ResistanceOperator& A, const VecView& v, double bnorm2, Real tolerance,
                                      int max_iterations, ImplicitSolveResult& res) {
-  const Real tol = math::max(tolerance, Real(16) * std::numeric_limits<Real>::epsilon());
-  const double tol2 = double(tol) * double(tol) * bnorm2;
   double rr = 0, rz = 0;
   initial_residual(A, v, rr, rz);
+  const double round_off = double(Real(16) * std::numeric_limits<Real>::epsilon());
+  const double tol2 = math::max(double(tolerance) * double(tolerance) * rr, round_off * round_off * bnorm2);
   struct Kernels {  // the recurrence's two kernels (core/conjugate_gradients.hpp)
     ImplicitHydrodynamics& solver;
     const ResistanceOperator& A;

@@ -138,15 +138,17 @@ def compare(test, ref):
 
 
 NUMERICS_VARIANTS = ("fast", "fast_fluid25")  # study/numerics/<variant>, each against accurate
+# The same check at Rp = 400 nm (Figs. 2-3 and 7): numerics/fast_400 against numerics/accurate_400.
+NUMERICS_400 = ("accurate_400", ("fast_400",))
 
 
-def numerics_check():
-    accurate = read_sweep("numerics/accurate")
+def numerics_check(reference="accurate", variant_names=NUMERICS_VARIANTS):
+    accurate = read_sweep(f"numerics/{reference}")
     by_seed = {r["seed"]: r for r in accurate}
     result = {"accurate_seed_spread": compare(accurate[1], accurate[0]) if len(accurate) >= 2 else None,
               "cpu_s": {"accurate": [r["cpu_s"] for r in accurate]}}
     variants = {}
-    for variant in NUMERICS_VARIANTS:
+    for variant in variant_names:
         runs = read_sweep(f"numerics/{variant}")
         variants[variant] = runs
         result[f"{variant}_vs_accurate"] = {f"seed {r['seed']}": compare(r, by_seed[r["seed"]])
@@ -299,12 +301,12 @@ def table(name, groups):
     return "\n".join(lines) + "\n"
 
 
-def numerics_table(numerics):
+def numerics_table(numerics, variant_names=NUMERICS_VARIANTS, title="Numerics: against accurate"):
     """Relative differences against accurate, in %, beside accurate's seed-to-seed difference."""
     cols = ["Rg_z(t)", "n_p(t)", "eta_r_window(t)", "Rg_over_Rp", "n_p_over_N", "eta_r", "tGphi_c_N100"]
-    lines = ["## Numerics: against accurate (relative difference, %; (t): RMS over the run)", "",
+    lines = [f"## {title} (relative difference, %; (t): RMS over the run)", "",
              "| run | " + " | ".join(cols) + " | accurate CPU / its CPU |", "|---|" + "---|" * (len(cols) + 1)]
-    rows = [(f"{v}, {seed}", c, numerics.get(f"cpu_ratio_accurate_over_{v}")) for v in NUMERICS_VARIANTS
+    rows = [(f"{v}, {seed}", c, numerics.get(f"cpu_ratio_accurate_over_{v}")) for v in variant_names
             for seed, c in numerics.get(f"{v}_vs_accurate", {}).items()]
     if numerics.get("accurate_seed_spread"):
         rows.append(("accurate seed 2 against seed 1", numerics["accurate_seed_spread"], None))
@@ -327,13 +329,16 @@ def main():
     with open(os.path.join(HERE, "SWEEPS")) as f:
         names = [w[:-len(".toml")] for line in f if not line.startswith("#") for w in line.split()]
     numerics, variants, accurate = numerics_check()
+    numerics_400, variants_400, accurate_400 = numerics_check(*NUMERICS_400)
     sweeps = {n: group(read_sweep(n)) for n in names if not n.startswith("numerics/")}
     sweeps = {n: g for n, g in sweeps.items() if g}
     numbers = {"numerics": numerics, "sweeps": {}, "cpu_hours": {}}
     for n, groups in sweeps.items():
         numbers["sweeps"][n] = {k: {q: g[q] for q in QUANTITIES} for k, g in groups.items()}
         numbers["cpu_hours"][n] = sum(r["cpu_s"] or 0 for g in groups.values() for r in g["runs"]) / 3600
-    numbers["cpu_hours"]["numerics"] = sum(r["cpu_s"] or 0 for r in sum(variants.values(), accurate)) / 3600
+    numbers["cpu_hours"]["numerics"] = sum(r["cpu_s"] or 0 for r in sum(variants.values(), accurate)
+                                           + sum(variants_400.values(), accurate_400)) / 3600
+    numbers["numerics_400"] = numerics_400
     figure_sets = figure_views(sweeps)
     if figure_sets.get("fig07"):
         f7 = figure_sets["fig07"]
@@ -344,7 +349,8 @@ def main():
         json.dump(numbers, f, indent=1, sort_keys=True)
     with open(os.path.join(args.out, "tables.md"), "w") as f:
         f.write("# The paper-scale study: numbers (written by study/report.py)\n\n")
-        f.write(numerics_table(numerics))
+        f.write(numerics_table(numerics, title="Numerics at Rp = 125 nm: against accurate"))
+        f.write(numerics_table(numerics_400, NUMERICS_400[1], "Numerics at Rp = 400 nm: against accurate_400"))
         f.write("## CPU hours per sweep\n\n" + "".join(f"- {n}: {h:.2f}\n" for n, h in numbers["cpu_hours"].items()))
         f.write("\n## Points (mean ± seed spread)\n\n")
         for n, groups in sweeps.items():

@@ -517,6 +517,47 @@ TEST(ImplicitResistance, ConjugateGradientsSolveTheCoupledSystem) {
   EXPECT_NEAR(std::sqrt(res2 / b2), r.relative_residual, kDouble ? 1e-11 : 1e-5);
 }
 
+// The tolerance is against the warm start's residual (the net force at the
+// old velocities), so a loose one still bounds the error of the step's
+// velocity change when the particles are fast: against |b| ~ m v/dt, the
+// warm start alone would meet it here and the step change no velocity.
+TEST(ImplicitResistance, ALooseToleranceBoundsTheVelocityChangeOfFastParticles) {
+  ImplicitFixture f = implicit_fixture(0.005);
+  TestSystem& s = *f.sys;
+  const int n = s.P.n;
+  const double dt = 1e-10;
+  const auto hF = random_vectors(n, 7);
+  std::vector<double> F(3 * n), v0(3 * n, 0.0);
+  for (int k = 0; k < 3 * n; ++k) F[k] = 1e-9 * hF[k];
+  // The cluster carried at 25 m/s by a uniform flow (the upper wall's speed
+  // at paper scale, Rp = 400 nm and G = 1e6): m v/dt is ~1e5 |F|.
+  for (int i = 0; i < n; ++i) v0[3 * i] = 25.0;
+  FlowAtParticles carried;
+  carried.prescribed = false;
+  carried.u = constant_force(n, v0);
+  carried.vorticity = VecView("test::vorticity", n);
+  ImplicitHydrodynamics ih(n);
+  auto velocity_change = [&](double tolerance, ImplicitSolveResult& r) {
+    Kokkos::deep_copy(s.P.force, constant_force(n, F));
+    Kokkos::deep_copy(s.P.torque, 0);
+    Kokkos::deep_copy(s.P.v, constant_force(n, v0));
+    r = ih.solve(s.P, s.stepper->neighbors(), f.links, f.wl, kEta, carried, dt, tolerance, 200);
+    std::vector<double> dv = s.v();
+    for (int k = 0; k < 3 * n; ++k) dv[k] -= v0[k];
+    return dv;
+  };
+  ImplicitSolveResult tight, loose;
+  const auto dv_exact = velocity_change(kDouble ? 1e-12 : 1e-6, tight);
+  const auto dv_loose = velocity_change(1e-2, loose);
+  double err2 = 0, ref2 = 0;
+  for (int k = 0; k < 3 * n; ++k) err2 += (dv_loose[k] - dv_exact[k]) * (dv_loose[k] - dv_exact[k]), ref2 += dv_exact[k] * dv_exact[k];
+  std::printf("  tolerance 1e-2: %d iterations, velocity change within %.2e of the converged one's (%d iterations)\n",
+              loose.iterations, std::sqrt(err2 / ref2), tight.iterations);
+  EXPECT_TRUE(loose.converged);
+  EXPECT_GT(loose.iterations, 0);
+  EXPECT_LT(std::sqrt(err2 / ref2), 0.05);
+}
+
 TEST(ImplicitResistance, WithoutPairLinksTheSolveIsDirect) {
   // Gaps of 0.6 R: no pair inside the lubrication window, but the two wall
   // particles are (0.6 R from the walls is outside too: put them closer).

@@ -104,7 +104,7 @@ const Key kKeys[] = {
     {"time", "max_steps", Kind::Int64, COAGFLOW_FIELD(time, max_steps), "0 = unlimited"},
     {"time", "integrator", Kind::Text, COAGFLOW_FIELD(time, integrator), "\"implicit\", \"implicit-stiff\" or \"explicit\""},
     {"time", "implicit_iterations", Kind::Int, COAGFLOW_FIELD(time, implicit_iterations), "CG iteration cap"},
-    {"time", "implicit_tolerance", Kind::Real, COAGFLOW_FIELD(time, implicit_tolerance), "relative residual"},
+    {"time", "implicit_tolerance", Kind::Real, COAGFLOW_FIELD(time, implicit_tolerance), "residual relative to the warm start's"},
     {"time", "skin", Kind::Real, COAGFLOW_FIELD(time, skin), "neighbour skin / Rp"},
     {"time", "rebuild_every", Kind::Int, COAGFLOW_FIELD(time, rebuild_every), "0 = on displacement > skin/2"},
     {"time", "max_overlap", Kind::Real, COAGFLOW_FIELD(time, max_overlap), "stability guard / Rp"},
