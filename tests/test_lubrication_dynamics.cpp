@@ -522,6 +522,7 @@ TEST(ImplicitResistance, ConjugateGradientsSolveTheCoupledSystem) {
 // velocity change when the particles are fast: against |b| ~ m v/dt, the
 // warm start alone would meet it here and the step change no velocity.
 TEST(ImplicitResistance, ALooseToleranceBoundsTheVelocityChangeOfFastParticles) {
+  if (!kDouble) GTEST_SKIP() << "in float a step's velocity change at 25 m/s is below the velocity's round-off";
   ImplicitFixture f = implicit_fixture(0.005);
   TestSystem& s = *f.sys;
   const int n = s.P.n;
@@ -547,10 +548,13 @@ TEST(ImplicitResistance, ALooseToleranceBoundsTheVelocityChangeOfFastParticles) 
     return dv;
   };
   ImplicitSolveResult tight, loose;
-  const auto dv_exact = velocity_change(kDouble ? 1e-12 : 1e-6, tight);
+  const auto dv_exact = velocity_change(1e-12, tight);
   const auto dv_loose = velocity_change(1e-2, loose);
   double err2 = 0, ref2 = 0;
-  for (int k = 0; k < 3 * n; ++k) err2 += (dv_loose[k] - dv_exact[k]) * (dv_loose[k] - dv_exact[k]), ref2 += dv_exact[k] * dv_exact[k];
+  for (int k = 0; k < 3 * n; ++k) {
+    err2 += (dv_loose[k] - dv_exact[k]) * (dv_loose[k] - dv_exact[k]);
+    ref2 += dv_exact[k] * dv_exact[k];
+  }
   std::printf("  tolerance 1e-2: %d iterations, velocity change within %.2e of the converged one's (%d iterations)\n",
               loose.iterations, std::sqrt(err2 / ref2), tight.iterations);
   EXPECT_TRUE(loose.converged);
