@@ -30,7 +30,18 @@ trap 'rm -f "$queue"' EXIT
 # point, and the points running (each keeps its checkpoint). The list is
 # taken whole first, top down, since a killed parent's children move away.
 descendants() { local c; for c in $(pgrep -P "$1"); do echo "$c"; descendants "$c"; done; }
-trap 'trap - TERM INT; kill -TERM $(descendants $$) 2> /dev/null; exit 143' TERM INT
+# xargs first, so that no point starts; then the solvers only: each one's
+# /usr/bin/time then writes the sitting's CPU time, which its run_point adds
+# to the point's .cpu (killed too, time would write nothing and the
+# sitting's CPU would be lost).
+stop_points() {
+  local all p
+  all=$(descendants $$)
+  for p in $all; do [ "$(ps -o comm= -p "$p")" = xargs ] && kill -TERM "$p"; done
+  for p in $all; do [ "$(readlink -f "/proc/$p/exe")" = "$BIN" ] && kill -TERM "$p"; done
+  return 0
+}
+trap 'trap - TERM INT; stop_points 2> /dev/null; exit 143' TERM INT
 # study/SWEEPS: one group of sweeps a line, the groups in order, each
 # group's points cheapest first (study/queue.py).
 if [ $# -eq 0 ]; then
@@ -56,7 +67,8 @@ run_point() {
   local rc=0
   /usr/bin/time -f "%U %S" -o "$dir.time" nice -n "${NICE:-10}" \
     "$BIN" sweep "$sweep" -o "$out" --point "$name" > "$dir.log" 2>&1 || rc=$?
-  awk '{ print $1 + $2 }' "$dir.time" >> "$dir.cpu" && rm -f "$dir.time"
+  # (a stopped point's time writes "Command terminated by signal 15" first)
+  awk '$1 ~ /^[0-9.]+$/ { print $1 + $2 }' "$dir.time" >> "$dir.cpu" && rm -f "$dir.time"
   if [ -f "$dir/summary.json" ] && grep -q '"status": *"finished"' "$dir/summary.json"; then
     rm -f "$dir/checkpoint.h5"
     grep -qxF "$name" "$out.keep_snapshots" 2>/dev/null || rm -f "$dir/snapshots.h5" "$dir/snapshots.xdmf"
