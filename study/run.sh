@@ -90,5 +90,6 @@ for sweep in "${SWEEPS[@]}"; do
 done
 echo "study: tables collected"
 }
-main "$@"
-exit $?
+# One line, so that bash has read the exit before main runs: it reads on
+# from the file only after a line has run, and the file may have changed.
+main "$@"; exit $?
