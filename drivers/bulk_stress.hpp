@@ -18,7 +18,8 @@
 //   V sigma_interparticle = L F_top,x + sum_i y_i F_fluid,x,i - d/dt sum_i m_i y_i v_x,i,
 // exact for every force and every integrator, and free of the periodic
 // images (y is not periodic). F_top is the upper wall's force on the
-// particles, F_fluid the drag the particles feel.
+// particles, F_fluid the drag the particles feel and, with flow.pressure_force,
+// the pressure's -V_p grad p.
 //
 // The normal-stress differences N1 = sigma_xx - sigma_yy and
 // N2 = sigma_yy - sigma_zz are the particles': the pair virial and the

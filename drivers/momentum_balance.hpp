@@ -2,8 +2,9 @@
 // The whole run's x-momentum balance of a two-way run (docs/outputs.md,
 // `momentum_residual`): the fluid's and the particles' momentum change
 // against the impulse of every external x-force, the walls' on the fluid
-// (their viscous fluxes) and on the particles, the pressure and the body
-// force (fluid::FluidSolver::bulk_force_x). Forces between particles and
+// (their viscous fluxes) and on the particles, the pressure on the fluid
+// (fluid::FluidSolver::bulk_force_x, with the body force) and on the
+// particles (flow.pressure_force). Forces between particles and
 // between particles and fluid cancel in pairs, so
 //   residual = (P(t) - P(0) - integral of the external forces dt) / integral of F_top dt
 // is what the scheme leaves: the linear solvers' tolerances and, in the
@@ -18,9 +19,9 @@ struct MomentumBalance {
   double impulse = 0;      // integral of the external x-forces (N s)
   double top_impulse = 0;  // integral of the upper wall's x-force (fluid and particles), the scale (N s)
 
-  // One particle step of dt: the walls' x-forces on the particles.
-  void add_particle_step(double dt, double upper_on_particles, double lower_on_particles) {
-    impulse += dt * (upper_on_particles + lower_on_particles);
+  // One particle step of dt: the walls' and the pressure's x-forces on the particles.
+  void add_particle_step(double dt, double upper_on_particles, double lower_on_particles, double pressure_on_particles) {
+    impulse += dt * (upper_on_particles + lower_on_particles + pressure_on_particles);
     top_impulse += dt * upper_on_particles;
   }
   // One fluid step of dt: the walls' x-forces on the fluid and its bulk force.

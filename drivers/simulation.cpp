@@ -67,7 +67,10 @@ Simulation::Simulation(const Scene& scene, RunOptions opt) : scene_(scene), opt_
   if (scene_.output.events_check_steps > 0) events_ = std::make_unique<EventTracker>(P_.n);
   flow_.prescribed = true;
   flow_.shear_rate = scene_.flow.shear_rate;
-  if (scene_.flow.coupling == "two-way") fluid_ = std::make_unique<TwoWayCoupling>(scene_, L_, P_, flow_);
+  if (scene_.flow.coupling == "two-way") {
+    fluid_ = std::make_unique<TwoWayCoupling>(scene_, L_, P_, flow_);
+    if (fluid_->pressure_force().extent(0) > 0) stepper_->set_external_force(fluid_->pressure_force());
+  }
   if (opt_.resume) {
     restore_checkpoint();
   } else {
@@ -226,9 +229,10 @@ void Simulation::advance_fluid_step(const RunSchedule& schedule) {
     after_step_diagnostics();
     kill_if_asked();
     // Reaction on the fluid: the drag at the end-of-step velocity, averaged over the sub-steps.
-    const double drag_moment = fluid_->add_step_drag(P_, ip_.viscosity, flow_);
-    stats_.stress.add_particle_step(last_.upper_wall_force_x, drag_moment);
-    stats_.momentum.add_particle_step(schedule.dt, last_.upper_wall_force_x, last_.lower_wall_force_x);
+    const FluidForceSums fluid_forces = fluid_->add_step_drag(P_, ip_.viscosity, flow_);
+    stats_.stress.add_particle_step(last_.upper_wall_force_x, fluid_forces.moment_x);
+    stats_.momentum.add_particle_step(schedule.dt, last_.upper_wall_force_x, last_.lower_wall_force_x,
+                                      fluid_forces.pressure_x);
     if (schedule.finished(stepper_->steps())) break;
   }
   fluid_->step_fluid(P_, schedule.substeps, schedule.fluid_dt);

@@ -166,6 +166,7 @@ void Simulation::restore_checkpoint() {
     st.volume_fraction_set = d.scalars.at("fluid/volume_fraction_set") != 0;
     fluid_->solver().set_state(st);
     fluid_->interpolate(P_, flow_);
+    fluid_->refresh_pressure_force(P_);  // checkpoints fall between fluid steps
   }
   stats_.times.t_c_third = d.scalars.at("stats/t_c_third");
   stats_.times.t_c_hundredth = d.scalars.at("stats/t_c_hundredth");

@@ -472,6 +472,37 @@ void FluidSolver::interpolate(const Particles& P, const VecView& u_out, const Ve
       });
 }
 
+void FluidSolver::pressure_force(const Particles& P, const VecView& out) const {
+  if (P.n == 0) return;
+  const Grid g = grid_;
+  const RealView p = f_.p;
+  const PosView x = P.x;
+  const RealView radius = P.radius;
+  const Real sigma = Real(params_.kernel_sigma_cells * g.dx);
+  const GaussianKernel kern{sigma, Real(params_.kernel_cutoff_sigmas) * sigma};
+  const int reach = gaussian_reach(g, kern);
+  const Real half_inv = Real(0.5) / g.dx;
+  Kokkos::parallel_for(
+      "coagflow::fluid_pressure_force_on_particles", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
+        const SeparableGaussian sg(g, kern, load3(x, i), reach);
+        Real sum = 0;
+        Vec3 grad(0, 0, 0);
+        sg.for_each_cell([&](int a, int j, int c, Real w) {
+          // The mean of the two faces of cell (a, j, c) along each axis; the
+          // wall faces carry no flux, dp/dy = 0.
+          const Real lo_y = j > 0 ? p(g.cell(a, j, c)) - p(g.cell(a, j - 1, c)) : Real(0);
+          const Real hi_y = j < g.n - 1 ? p(g.cell(a, j + 1, c)) - p(g.cell(a, j, c)) : Real(0);
+          grad += w * half_inv *
+                  Vec3(p(g.cell(a + 1, j, c)) - p(g.cell(a - 1, j, c)), lo_y + hi_y,
+                       p(g.cell(a, j, c + 1)) - p(g.cell(a, j, c - 1)));
+          sum += w;
+        });
+        const Real R = radius(i);
+        const Real volume = Real(4.0 / 3.0 * kPi) * R * R * R;
+        store3(out, i, sum > 0 ? (-volume / sum) * grad : Vec3(0, 0, 0));
+      });
+}
+
 void FluidSolver::cell_centre_fields(std::vector<double>& velocity, std::vector<double>& pressure,
                                      std::vector<double>& volume_fraction) const {
   const Grid g = grid_;

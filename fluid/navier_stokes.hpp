@@ -82,6 +82,15 @@ class FluidSolver {
 
   // Trilinear u and curl u at the particle centres.
   void interpolate(const Particles& P, const VecView& u_out, const VecView& vorticity_out) const;
+  // The pressure's force on each sphere's share of the fluid volume,
+  // -V_p <grad p>: grad p at the cell centres (each the mean of its two
+  // faces' differences, 0 through a wall) averaged with the weights that
+  // deposited the sphere's volume into phi' (deposit_volume_fraction, at the
+  // particles' current positions). Its sum is then exactly the particles'
+  // share of the pressure, sum_faces phi' grad p V, so with the fluid's
+  // share (bulk_force_x) it adds up to -sum grad p V (0 in x): fluid and
+  // particles exchange momentum in pairs (docs/model.md "Pressure force").
+  void pressure_force(const Particles& P, const VecView& out) const;
 
   // x-force each wall exerts on the fluid, from the viscous flux of the last
   // implicit solve (or of the current field before any step).
@@ -93,7 +102,8 @@ class FluidSolver {
   // The x-force of the last step on the fluid that neither the walls nor
   // the particles exert (N): the pressure, -sum phi_v dp/dx V over the
   // u-faces at the new pressure (the void fraction has it act on the fluid
-  // share of each face only, the particles feel none), and the body force.
+  // share of each face only; the particles' share is pressure_force), and
+  // the body force.
   // With the walls' forces and the particles' reaction it closes the
   // fluid's momentum balance of the step (flux and suspension forms).
   double bulk_force_x() const { return bulk_force_x_; }

@@ -162,6 +162,66 @@ TEST(FluidCoupling, InterpolationReproducesLinearShear) {
   }
 }
 
+// The pressure's force on the particles is the particles' share of the
+// pressure the momentum equation applies, sum over the faces of
+// phi'_face grad p V: for any pressure field and any particles (at the walls,
+// across the seams) the two sums agree to round-off, so that with the
+// fluid's share they add up to -sum grad p V, which is 0 along x and z.
+// Away from walls and seams a pressure linear in the cells' indices gives
+// every sphere -V_p grad p exactly.
+TEST(FluidCoupling, PressureForceIsTheParticlesShareOfThePressure) {
+  Scale s;
+  const int n = 24;
+  FluidSolver f(params_for(s, n, s.G * s.L));
+  const double dx = f.dx(), R = dx / 2.5, volume = 4.0 / 3.0 * kPi * R * R * R;
+  const Grid& g = f.grid();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  FluidState st = f.state();
+  for (double& p : st.p) p = 1e3 * uni(rng);
+  f.set_state(st);
+  const auto pos = awkward_positions(s.L, dx);
+  Particles P = make_particles(pos, std::vector<double>(pos.size(), R));
+  f.deposit_volume_fraction(P);
+  VecView force("force", P.n);
+  f.pressure_force(P, force);
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), force);
+  const std::vector<double> phi = f.state().phi;
+  const auto p = [&](int i, int j, int k) { return st.p[size_t(g.cell(i, j, k))]; };
+  const auto ph = [&](int i, int j, int k) { return phi[size_t(g.cell(i, j, k))]; };
+  double share[3] = {0, 0, 0}, scale = 0;  // sum over the faces of phi'_face (p_c - p_c-1) dx^2
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) {
+        share[0] += 0.5 * (ph(i - 1, j, k) + ph(i, j, k)) * (p(i, j, k) - p(i - 1, j, k)) * dx * dx;
+        if (j > 0) share[1] += 0.5 * (ph(i, j - 1, k) + ph(i, j, k)) * (p(i, j, k) - p(i, j - 1, k)) * dx * dx;
+        share[2] += 0.5 * (ph(i, j, k - 1) + ph(i, j, k)) * (p(i, j, k) - p(i, j, k - 1)) * dx * dx;
+        scale += ph(i, j, k) * 1e3 * dx * dx;
+      }
+  for (int d = 0; d < 3; ++d) {
+    double sum = 0;
+    for (int i = 0; i < P.n; ++i) sum += h(i, d);
+    EXPECT_NEAR(sum, -share[d], 1e-12 * scale) << "component " << d;
+  }
+
+  const double a = 3e5, b = -2e5, c = 1e5;  // Pa/m
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) st.p[size_t(g.cell(i, j, k))] = (a * i + b * j + c * k) * dx;
+  f.set_state(st);
+  const std::vector<Vec3> inside = {Vec3(Real(12.3 * dx), Real(11.6 * dx), Real(9.2 * dx)),
+                                    Vec3(Real(7.1 * dx), Real(15.9 * dx), Real(16.7 * dx))};
+  Particles Q = make_particles(inside, std::vector<double>(inside.size(), R));
+  VecView fq("fq", Q.n);
+  f.pressure_force(Q, fq);
+  auto hq = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fq);
+  for (int i = 0; i < Q.n; ++i) {
+    EXPECT_NEAR(hq(i, 0), -volume * a, 1e-9 * volume * a) << i;
+    EXPECT_NEAR(hq(i, 1), -volume * b, 1e-9 * volume * a) << i;
+    EXPECT_NEAR(hq(i, 2), -volume * c, 1e-9 * volume * a) << i;
+  }
+}
+
 TEST(FluidCoupling, StaggeredSamplerIsExactForTrilinearFields) {
   const Grid g = make_grid(1.0, 8);
   // Rows on the walls (like v): any trilinear function inside one period.

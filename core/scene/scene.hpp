@@ -62,6 +62,10 @@ struct FlowSection {
   // div(eta (1 + 2.5 phi') (grad u + grad u^T)), docs/model.md), "flux" (div(phi_v eta grad u),
   // docs/physics.md §4 [choice]) or "paper" (phi_v eta lap u, eq. 6)
   std::string viscous_form = "suspension";
+  // flow.pressure_force: the fluid's pressure gradient acts on the particles' share of
+  // the volume too, -V_p <grad p>, so that fluid and particles exchange momentum in
+  // pairs (docs/model.md); off, as in the paper's equations, that share goes to nobody
+  bool pressure_force = false;
 };
 
 struct LubricationSection {

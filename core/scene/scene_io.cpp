@@ -84,6 +84,7 @@ const Key kKeys[] = {
     {"flow", "kernel_width", Kind::Real, COAGFLOW_FIELD(flow, kernel_width), "Gaussian sigma / cell edge [choice]"},
     {"flow", "solver_tolerance", Kind::Real, COAGFLOW_FIELD(flow, solver_tolerance), "relative CG tolerance"},
     {"flow", "viscous_form", Kind::Text, COAGFLOW_FIELD(flow, viscous_form), "\"suspension\", \"flux\" or \"paper\""},
+    {"flow", "pressure_force", Kind::Bool, COAGFLOW_FIELD(flow, pressure_force), "-V_p <grad p> on the particles (two-way)"},
 
     {"lubrication", "enabled", Kind::Bool, COAGFLOW_FIELD(lubrication, enabled), "squeeze lubrication"},
     {"lubrication", "eps_in", Kind::Real, COAGFLOW_FIELD(lubrication, eps_in), "inner gap clamp / R [choice]"},
