@@ -472,34 +472,45 @@ void FluidSolver::interpolate(const Particles& P, const VecView& u_out, const Ve
       });
 }
 
-void FluidSolver::pressure_force(const Particles& P, const VecView& out) const {
+void FluidSolver::pressure_force(const Particles& P, const VecView& out) {
   if (P.n == 0) return;
   const Grid g = grid_;
-  const RealView p = f_.p;
+  const int nc = g.cells();
+  if (cell_grad_p_[0].extent(0) == 0)
+    for (auto& c : cell_grad_p_) c = RealView("coagflow::fluid_cell_grad_p", nc);
+  const RealView p = f_.p, gx = cell_grad_p_[0], gy = cell_grad_p_[1], gz = cell_grad_p_[2];
+  const Real half_inv = Real(0.5) / g.dx;
+  // Each cell's gradient is the mean of its two faces' differences; the wall
+  // faces carry no flux, dp/dy = 0 there.
+  Kokkos::parallel_for(
+      "coagflow::fluid_cell_pressure_gradient", Kokkos::RangePolicy<ExecSpace>(0, nc), KOKKOS_LAMBDA(int c) {
+        int i, j, k;
+        g.decode_cell(c, i, j, k);
+        const Real lo_y = j > 0 ? p(c) - p(g.cell(i, j - 1, k)) : Real(0);
+        const Real hi_y = j < g.n - 1 ? p(g.cell(i, j + 1, k)) - p(c) : Real(0);
+        gx(c) = half_inv * (p(g.cell(i + 1, j, k)) - p(g.cell(i - 1, j, k)));
+        gy(c) = half_inv * (lo_y + hi_y);
+        gz(c) = half_inv * (p(g.cell(i, j, k + 1)) - p(g.cell(i, j, k - 1)));
+      });
   const PosView x = P.x;
   const RealView radius = P.radius;
   const Real sigma = Real(params_.kernel_sigma_cells * g.dx);
   const GaussianKernel kern{sigma, Real(params_.kernel_cutoff_sigmas) * sigma};
   const int reach = gaussian_reach(g, kern);
-  const Real half_inv = Real(0.5) / g.dx;
   Kokkos::parallel_for(
-      "coagflow::fluid_pressure_force_on_particles", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int i) {
-        const SeparableGaussian sg(g, kern, load3(x, i), reach);
-        Real sum = 0;
-        Vec3 grad(0, 0, 0);
-        sg.for_each_cell([&](int a, int j, int c, Real w) {
-          // The mean of the two faces of cell (a, j, c) along each axis; the
-          // wall faces carry no flux, dp/dy = 0.
-          const Real lo_y = j > 0 ? p(g.cell(a, j, c)) - p(g.cell(a, j - 1, c)) : Real(0);
-          const Real hi_y = j < g.n - 1 ? p(g.cell(a, j + 1, c)) - p(g.cell(a, j, c)) : Real(0);
-          grad += w * half_inv *
-                  Vec3(p(g.cell(a + 1, j, c)) - p(g.cell(a - 1, j, c)), lo_y + hi_y,
-                       p(g.cell(a, j, c + 1)) - p(g.cell(a, j, c - 1)));
+      "coagflow::fluid_pressure_force_on_particles", Kokkos::RangePolicy<ExecSpace>(0, P.n), KOKKOS_LAMBDA(int n) {
+        const SeparableGaussian sg(g, kern, load3(x, n), reach);
+        Real sum = 0, ax = 0, ay = 0, az = 0;
+        sg.for_each_cell([&](int i, int j, int k, Real w) {
+          const int c = g.cell(i, j, k);
+          ax += w * gx(c);
+          ay += w * gy(c);
+          az += w * gz(c);
           sum += w;
         });
-        const Real R = radius(i);
+        const Real R = radius(n);
         const Real volume = Real(4.0 / 3.0 * kPi) * R * R * R;
-        store3(out, i, sum > 0 ? (-volume / sum) * grad : Vec3(0, 0, 0));
+        store3(out, n, sum > 0 ? (-volume / sum) * Vec3(ax, ay, az) : Vec3(0, 0, 0));
       });
 }
 

@@ -90,7 +90,7 @@ class FluidSolver {
   // share of the pressure, sum_faces phi' grad p V, so with the fluid's
   // share (bulk_force_x) it adds up to -sum grad p V (0 in x): fluid and
   // particles exchange momentum in pairs (docs/model.md "Pressure force").
-  void pressure_force(const Particles& P, const VecView& out) const;
+  void pressure_force(const Particles& P, const VecView& out);
 
   // x-force each wall exerts on the fluid, from the viscous flux of the last
   // implicit solve (or of the current field before any step).
@@ -149,6 +149,7 @@ class FluidSolver {
   RealView rhs_[3], inv_diag_[3], inv_diag_p_, rhs_p_, dp_;
   StencilView coef_[3], coef_p_;
   RealView vort_x_, vort_y_, vort_z_, strain_xy_;  // strain_xy_: E_xy on the z-edges
+  RealView cell_grad_p_[3];  // grad p at the cell centres (pressure_force), allocated on first use
   // The edge fields above are out of date: every method that changes the
   // velocity sets this (update_edge_fields recomputes them only then).
   mutable bool vorticity_stale_ = true;
