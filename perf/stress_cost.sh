@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# What the suspension stress costs a two-way step, side by side:
+# What the suspension stress and the pressure force cost a two-way step, side by side:
 #   perf/stress_cost.sh [OUTDIR]          (default runs/stress_cost; ~5 min on 2 cores)
 # Paper-scale scene (N = 5000, phi = 0.09, Rp = 125 nm, gamma = 0.1 mJ/m^2,
 # G = 1e6 s^-1, two-way), each variant for STEPS particle steps from the same
@@ -8,6 +8,7 @@
 #               the fluid, the bulk stress and the momentum balance sampled
 #               every fluid step)
 #   flux        flow.viscous_form = "flux" (the same diagnostics, no stresslet)
+#   pressure    the suspension form with flow.pressure_force = true
 #   base        BASE, a binary without the suspension stress and its
 #               diagnostics (e.g. one built from 0b10071), in its flux form;
 #               skipped when BASE is unset
@@ -63,10 +64,11 @@ echo "round,numerics,variant,cpu_s,cpu_per_step_ms" > "$OUT/cost.csv"
 for round in $(seq 1 "$ROUNDS"); do
   for numerics in fast accurate; do
     declare -n args="numerics_$numerics"
-    for variant in suspension flux base; do
+    for variant in suspension flux pressure base; do
       case $variant in
         suspension) bin=$BIN; extra=(--set flow.viscous_form=suspension) ;;
         flux) bin=$BIN; extra=(--set flow.viscous_form=flux) ;;
+        pressure) bin=$BIN; extra=(--set flow.viscous_form=suspension --set flow.pressure_force=true) ;;
         base) [ -n "$BASE" ] || continue; bin=$BASE; extra=() ;;
       esac
       cpu=$(cpu_of_run "$bin" "$OUT/${numerics}_${variant}" "${args[@]}" "${extra[@]}")
@@ -87,15 +89,15 @@ def cost(rnd, numerics, variant):
     return xs[0] if xs else None
 for numerics in ("fast", "accurate"):
     line = [f"{numerics}:"]
-    for v in ("suspension", "flux", "base"):
+    for v in ("suspension", "flux", "pressure", "base"):
         xs = [c for c in (cost(r, numerics, v) for r in rounds) if c is not None]
         if xs: line.append(f"{v} {statistics.median(xs):.3f} ms/step (median of {len(xs)})")
     # The ratio within each round (its runs side by side), then the median over rounds.
-    for ref in ("flux", "base"):
-        ratios = [cost(r, numerics, "suspension") / cost(r, numerics, ref) for r in rounds
-                  if cost(r, numerics, "suspension") and cost(r, numerics, ref)]
+    for num, ref in (("suspension", "flux"), ("suspension", "base"), ("pressure", "suspension")):
+        ratios = [cost(r, numerics, num) / cost(r, numerics, ref) for r in rounds
+                  if cost(r, numerics, num) and cost(r, numerics, ref)]
         if ratios:
-            line.append(f"suspension/{ref} {statistics.median(ratios):.3f} (median of the rounds' ratios: "
+            line.append(f"{num}/{ref} {statistics.median(ratios):.3f} (median of the rounds' ratios: "
                         + " ".join(f"{x:.3f}" for x in ratios) + ")")
     print(line[0] + " " + "; ".join(line[1:]))
 PY
