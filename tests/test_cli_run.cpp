@@ -208,10 +208,10 @@ TEST_F(Cli, TheProgramFlushesSubnormalResultsOnEveryThread) {
 // (100 sub-steps a fluid step here; COAGFLOW_TEST_KILL_AT_STEP) resumes from
 // the checkpoint of the last whole fluid step and ends in the bits of the
 // uninterrupted run: every checkpoint array and every time-series row.
-TEST_F(Cli, TwoWayRunKilledWithinAFluidStepResumesToTheUninterruptedBits) {
+static void expect_killed_two_way_run_to_resume_to_the_same_bits(const std::string& extra_sets) {
   const std::string scene = write_scene("small.toml", kSmallScene);
   const std::string sets = " --set flow.coupling=\"two-way\" --set output.checkpoint_interval_s=1e-9"
-                           " --set particles.surface_energy=1e-3 --set time.max_steps=600";
+                           " --set particles.surface_energy=1e-3 --set time.max_steps=600" + extra_sets;
   ASSERT_EQ(run("run " + scene + " -o " + work_dir() + "/whole.run" + sets), 0);
   std::string err;
   ASSERT_EQ(run_coagflow("run " + scene + " -o " + work_dir() + "/split.run" + sets, &err, nullptr,
@@ -239,4 +239,14 @@ TEST_F(Cli, TwoWayRunKilledWithinAFluidStepResumesToTheUninterruptedBits) {
   };
   EXPECT_EQ(rows_without_speed(work_dir() + "/whole.run/timeseries.csv"),
             rows_without_speed(work_dir() + "/split.run/timeseries.csv"));
+}
+
+TEST_F(Cli, TwoWayRunKilledWithinAFluidStepResumesToTheUninterruptedBits) {
+  expect_killed_two_way_run_to_resume_to_the_same_bits("");
+}
+
+// With the pressure force, which the particles carry from one fluid step to
+// the next: the resumed run recomputes it from the checkpoint's pressure.
+TEST_F(Cli, TwoWayRunWithThePressureForceResumesToTheUninterruptedBits) {
+  expect_killed_two_way_run_to_resume_to_the_same_bits(" --set flow.pressure_force=true");
 }
