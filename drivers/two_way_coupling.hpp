@@ -1,8 +1,9 @@
 #pragma once
 // The fluid coupled both ways: the volume-averaged Navier-Stokes solver,
 // the flow it gives the particles (and, with flow.pressure_force, the
-// pressure gradient's force -V_p grad p on each), and the particles' drag it
-// takes back, averaged over the particle steps of one fluid step
+// pressure's force on their share of the volume, -V_p <grad p> each), and
+// the particles' drag it takes back, averaged over the particle steps of one
+// fluid step
 // (docs/physics.md §7, docs/model.md "Pressure force").
 #include <memory>
 

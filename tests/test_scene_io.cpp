@@ -136,6 +136,7 @@ TEST(SceneIo, MalformedScenesAreRejectedNamingTheKey) {
       {"[lubrication]\neps_out = 1.5\n", "lubrication.eps_out", "<= 1"},
       {"[lubrication]\npair_normal = \"oseen\"\n", "lubrication.pair_normal", "\"honig\""},
       {"[lubrication]\nhonig_reach = 0.5\n", "lubrication.honig_reach", "[1, 50]"},
+      {"[flow]\npressure_force = true\nviscous_form = \"paper\"\n", "flow.pressure_force", "\"suspension\" or \"flux\""},
       {"[scene]\npositions = \"/nonexistent/coagflow/positions.csv\"\n", "scene.positions", "file not found"},
       {"[scene]\nradius_spread = 0.6\n", "scene.radius_spread", "[0, 0.5]"},
       {"[output]\nsteady_window = 0\n", "output.steady_window", "(0, 1]"},

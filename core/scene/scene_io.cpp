@@ -654,6 +654,12 @@ void validate(const Scene& s, const Context& ctx) {
          "must be in (0, 1)");
   c.text(f.viscous_form == "suspension" || f.viscous_form == "flux" || f.viscous_form == "paper", "flow.viscous_form",
          f.viscous_form, "must be \"suspension\", \"flux\" or \"paper\"");
+  // The paper form divides each row by phi_v, so its fluid already feels the
+  // whole -grad p: the particles' share would be counted twice.
+  if (f.pressure_force && f.viscous_form == "paper")
+    ctx.fail("flow.pressure_force", "true",
+             "needs flow.viscous_form = \"suspension\" or \"flux\" (the \"paper\" form gives the fluid the whole "
+             "pressure gradient already)");
 
   const auto& l = s.lubrication;
   c.real(l.eps_in > 0 && l.eps_in < l.eps_out, "lubrication.eps_in", l.eps_in,
