@@ -190,8 +190,9 @@ class ImplicitHydrodynamics {
 
   // P.force / P.torque hold every force except drag, fluid torque and normal
   // lubrication. Overwrites P.v and P.omega with the new velocities.
-  // tolerance: relative residual |b - A v| <= tolerance |b| (raised to a few
-  // machine epsilons of Real, so float builds do not spin to the cap).
+  // tolerance: converged once |b - A v| <= tolerance |b - A v_warm|, the warm
+  // start's residual (and never below a few machine epsilons of Real times
+  // |b|, so float builds do not spin to the cap; docs/integrators.md).
   ImplicitSolveResult solve(const Particles& P, const NeighborList& nl, const LubricationLinks& links,
                             const WallLubrication& wl, Real viscosity, const FlowAtParticles& flow, Real dt,
                             Real tolerance, int max_iterations);

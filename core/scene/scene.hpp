@@ -92,7 +92,7 @@ struct TimeSection {
   long long max_steps = 0;         // time.max_steps; 0 = unlimited
   std::string integrator = "implicit";   // time.integrator: "implicit" (hydrodynamics implicit), "implicit-stiff" (also the stiff contact and wall forces) or "explicit" (velocity Verlet)
   int implicit_iterations = 50;    // time.implicit_iterations, CG iteration cap of the implicit solve
-  double implicit_tolerance = 1e-10;     // time.implicit_tolerance, relative residual
+  double implicit_tolerance = 1e-10;     // time.implicit_tolerance, residual against the warm start's
   double skin = 0.1;               // time.skin, neighbour skin in units of Rp
   int rebuild_every = 0;           // time.rebuild_every; 0 = when the list could miss a pair (shear-aware test), N = every N steps
   double max_overlap = 0.05;       // time.max_overlap, stability guard, units of Rp
