@@ -11,8 +11,9 @@
 # L^2 rho_f/eta_f = 9 us and the same grid; phi is then derived by coagflow from N and L.
 # Environment overrides: COAGFLOW (binary), PHIS, END_TIME (s), DT (s), G (1/s),
 # VISCOUS_FORM ("suspension", the default, "flux" or "paper": flow.viscous_form),
-# L (box edge, m), NS (particle counts instead of PHIS: runs n_<N>), EXTRA
-# (more `--set key=value` arguments for every run, e.g. the fast numerics).
+# L (box edge, m), NS (particle counts instead of PHIS: runs n_<N>), EPS_OUT
+# (lubrication.eps_out, default 1: see below), EXTRA (more `--set key=value`
+# arguments for every run, e.g. the fast numerics).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -25,6 +26,11 @@ G="${G:-1e6}"      # shear rate, 1/s: box Re = rho G L^2/eta = 9, particle Re = 
 DT="${DT:-2e-10}"  # particle step, s: the implicit integrator's stable step (coagflow check)
 END_TIME="${END_TIME:-1.5e-5}"   # s: 1.7 L^2/nu, 16 decay times L^2/(pi^2 nu) of the slowest viscous mode
 VISCOUS_FORM="${VISCOUS_FORM:-suspension}"
+# The squeeze lubrication's outer edge, in R: the grid (dx = 2.67 R) resolves
+# none of a pair's flow, so the window reaches a gap of R here, not the scene
+# default 0.5 R; at 0.5 R phi = 0.3 reads 12.5 % below Krieger-Dougherty, at
+# 1 R 2 % (docs/viscosity.md, "The lubrication window").
+EPS_OUT="${EPS_OUT:-1.0}"
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}" OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 mkdir -p "$OUT"
 
@@ -36,6 +42,7 @@ common=(
   --set particles.hamaker=0 --set particles.surface_potential=0
   --set walls.lower=repulsive
   --set flow.shear_rate=$G --set flow.coupling=two-way --set flow.viscous_form=$VISCOUS_FORM
+  --set lubrication.eps_out=$EPS_OUT
   --set time.dt=$DT --set time.end_tGphi=0 --set time.end_time=$END_TIME
   --set output.progress=false --set output.steady_window=0.5
   --set output.snapshot_interval_tGphi=1000
