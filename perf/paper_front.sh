@@ -108,6 +108,36 @@ run stiff_dt_1e-9_fs5_tol1e-4 "implicit-stiff, dt 1e-9, fs5, implicit tolerance 
 # takes 100, perf/RESULTS.md §4.8).
 FAST="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25"
 run preset_fast "fast preset (25 fluid steps per shear time), a second run (idle machine)" $FAST
+# The `fast` preset as it is now (examples/presets/fast.toml): the paper's
+# 100 fluid steps per shear time (perf/RESULTS.md §4.8) and the implicit
+# solve stopped at 1e-1 of the warm start's residual (§4.10, §4.11).
+FAST_NOW="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-1 time.fluid_steps_per_shear_time=100"
+run fast "fast preset (examples/presets/fast.toml)" $FAST_NOW
+# The same at the tolerance it had before, 1e-2, and what sets the step at
+# that tolerance: half and twice the step, and the step doubled with and
+# without the sliding, rolling and twisting springs (with their Coulomb and
+# rolling caps, decided on the step's start velocities). The no-spring pair
+# is another model: compared with itself (perf/run_errors.py), not with `ref`.
+TOL2="$FAST_NOW time.implicit_tolerance=1e-2"
+run fast_tol_1e-2 "fast preset, implicit tolerance 1e-2" $TOL2
+run fast_tol_1e-2_dt_5e-10 "fast preset, implicit tolerance 1e-2, dt 5e-10" $TOL2 time.dt=5e-10
+run fast_tol_1e-2_dt_2e-9  "fast preset, implicit tolerance 1e-2, dt 2e-9"  $TOL2 time.dt=2e-9
+NO_SPRINGS="particles.sliding=false particles.rolling=false particles.twisting=false"
+run fast_tol_1e-2_no_springs "fast preset, implicit tolerance 1e-2, no sliding, rolling or twisting" $TOL2 $NO_SPRINGS
+run fast_tol_1e-2_no_springs_dt_2e-9 "fast preset, implicit tolerance 1e-2, no sliding, rolling or twisting, dt 2e-9" \
+    $TOL2 $NO_SPRINGS time.dt=2e-9
+# Which spring: the preset at twice its step, and without the sliding or
+# without the rolling spring at 1e-9 and 2e-9 s.
+run fast_dt_2e-9 "fast preset, dt 2e-9" $FAST_NOW time.dt=2e-9
+for spring in sliding rolling; do
+  run "fast_no_$spring" "fast preset, no $spring spring" $FAST_NOW particles.$spring=false
+  run "fast_no_${spring}_dt_2e-9" "fast preset, no $spring spring, dt 2e-9" $FAST_NOW particles.$spring=false time.dt=2e-9
+done
+# The springs with their limits out of reach (friction 100, rolling angle
+# pi/2): stick or slip is then rarely decided.
+WIDE_CAPS="particles.friction=100 particles.rolling_angle=1.5707963267948966"
+run fast_wide_caps "fast preset, friction 100, rolling angle pi/2" $FAST_NOW $WIDE_CAPS
+run fast_wide_caps_dt_2e-9 "fast preset, friction 100, rolling angle pi/2, dt 2e-9" $FAST_NOW $WIDE_CAPS time.dt=2e-9
 
 # One point with the adhesive lower wall (fouling: n_w, t_f), accurate against fast.
 run ref_adhesive  "accurate, adhesive lower wall"  walls.lower=adhesive
@@ -123,7 +153,7 @@ ln -sfn ref "$OUT/base"
 : > "$OUT/runs.tsv"
 for name in ref ref_seed2 base old_fast stiff_dt_1e-9 stiff_dt_2e-9 stiff_dt_4e-9 stiff_dt_1e-8 \
             stiff_dt_2e-9_fs10 stiff_dt_4e-9_fs10 stiff_dt_1e-8_fs10 stiff_dt_4e-9_fs10_tol1e-4 \
-            stiff_dt_4e-9_fs5_tol1e-4 stiff_dt_1e-9_tol1e-4 stiff_dt_1e-9_fs25_tol1e-4 stiff_dt_1e-9_fs10_tol1e-4 stiff_dt_1e-9_fs5_tol1e-4 preset_fast; do
+            stiff_dt_4e-9_fs5_tol1e-4 stiff_dt_1e-9_tol1e-4 stiff_dt_1e-9_fs25_tol1e-4 stiff_dt_1e-9_fs10_tol1e-4 stiff_dt_1e-9_fs5_tol1e-4 preset_fast fast fast_tol_1e-2 fast_tol_1e-2_dt_5e-10 fast_tol_1e-2_dt_2e-9; do
   src=$name; [ "$name" = base ] && src=ref
   [ -f "$OUT/$src/cpu_s" ] || continue
   IFS=$'\t' read -r knob sets < "$OUT/$src/knob"

@@ -22,64 +22,16 @@ preset_fast), which isolates the rounding error; `tol_float_floor` is double
 at the implicit tolerance that a float build raises 1e-10 to (16 float
 epsilons), so float vs tol_float_floor leaves only the rounding.
 """
-import csv, json, math, sys, os
+import math, sys, os
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_errors import errors, eta_err, load_run, pct, steady_eta, t_crit  # noqa: E402
 
 out = sys.argv[1]
 
 
 def load(name):
-    rows = list(csv.DictReader(open(os.path.join(out, name, "timeseries.csv"))))
-    s = json.load(open(os.path.join(out, name, "summary.json")))
-    t = [float(r["tGphi"]) for r in rows]
-    rg = [float(r["Rg_z"]) for r in rows]
-    npp = [float(r["n_p"]) for r in rows]
-    eta = [float(r["eta_r"]) for r in rows if r.get("eta_r")]
-    return dict(t=t, rg=rg, np=npp, eta=eta, s=s, N=s["n_particles"], status=s.get("status", "?"),
-                t_end_us=float(rows[-1]["t"]) * 1e6)
-
-
-def interp(t, ts, ys):
-    if t <= ts[0]:
-        return ys[0]
-    for i in range(1, len(ts)):
-        if ts[i] >= t:
-            w = (t - ts[i - 1]) / (ts[i] - ts[i - 1])
-            return ys[i - 1] + w * (ys[i] - ys[i - 1])
-    return ys[-1]
-
-
-def t_crit(d, n_crit, t_max):
-    for t, n in zip(d["t"], d["np"]):
-        if t > t_max + 1e-9:
-            break
-        if n >= n_crit:
-            return t
-    return None
-
-
-def errors(v, r):
-    t_max = min(v["t"][-1], r["t"][-1])
-    rows = [i for i, t in enumerate(r["t"]) if t <= t_max + 1e-9]
-    e_rg = [(interp(r["t"][i], v["t"], v["rg"]) - r["rg"][i]) / r["rg"][i] for i in rows]
-    e_np = [(interp(r["t"][i], v["t"], v["np"]) - r["np"][i]) / r["N"] for i in rows]
-    t0 = 0.7 * t_max
-
-    def steady(d, key):
-        xs = [x for t, x in zip(d["t"], d[key]) if t0 - 1e-9 <= t <= t_max + 1e-9]
-        return sum(xs) / len(xs)
-
-    srg_v, srg_r = steady(v, "rg"), steady(r, "rg")
-    snp_v, snp_r = steady(v, "np"), steady(r, "np")
-    n_crit = r["N"] / 100.0
-    tc_v, tc_r = t_crit(v, n_crit, t_max), t_crit(r, n_crit, t_max)
-    e_tc = None if (tc_v is None or tc_r is None) else abs(tc_v - tc_r) / tc_r
-    return dict(
-        t_max=t_max,
-        rg_t=math.sqrt(sum(e * e for e in e_rg) / len(e_rg)),
-        np_t=math.sqrt(sum(e * e for e in e_np) / len(e_np)),
-        rg_s=abs(srg_v - srg_r) / srg_r,
-        np_s=abs(snp_v - snp_r) / snp_r if snp_r > 0 else float("nan"),
-        tc=e_tc, tc_v=tc_v, tc_r=tc_r)
+    return load_run(os.path.join(out, name))
 
 
 runs = [l.rstrip("\n").split("\t") for l in open(os.path.join(out, "runs.tsv")) if l.strip()]
@@ -95,26 +47,6 @@ for name, knob, cpu, _sets in runs:
     e = errors(d, ref) if name != "ref" else None
     table.append((name, knob, cost, e, d))
 spread = errors(data["ref_seed2"], ref)
-
-
-def steady_eta(d):
-    """Mean eta_r over the last 30 % of the rows (two-way runs only)."""
-    xs = d["eta"]
-    k = max(1, int(0.3 * len(xs)))
-    return sum(xs[-k:]) / k
-
-
-def eta_err(v, r):
-    """Relative error of the steady eta_r (two-way runs only)."""
-    if not v["eta"] or not r["eta"]:
-        return None
-    return abs(steady_eta(v) - steady_eta(r)) / steady_eta(r)
-
-
-
-def pct(x):
-    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.1f}%"
-
 
 lines = ["| run | knob changed | CPU s / sim µs | vs base | ⟨R_g⟩(t) RMS rel | n_p(t) RMS / N | steady ⟨R_g⟩ | steady n_p | t_c(N/100) | steady η_r | range tGφ | status |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]

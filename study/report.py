@@ -137,9 +137,12 @@ def compare(test, ref):
     return out
 
 
-NUMERICS_VARIANTS = ("fast", "fast_fluid25")  # study/numerics/<variant>, each against accurate
-# The same check at Rp = 400 nm (Figs. 2-3 and 7): numerics/fast_400 against numerics/accurate_400.
-NUMERICS_400 = ("accurate_400", ("fast_400",))
+# study/numerics/<variant>, each against accurate: the study's numerics at
+# the implicit tolerances it took (1e-2, then 1e-1) and with 25 fluid steps
+# per shear time.
+NUMERICS_VARIANTS = ("fast", "fast_tol1e-1", "fast_fluid25")
+# The same check at Rp = 400 nm (Figs. 2-3 and 7): against numerics/accurate_400.
+NUMERICS_400 = ("accurate_400", ("fast_400", "fast_400_tol1e-1"))
 
 
 def numerics_check(reference="accurate", variant_names=NUMERICS_VARIANTS):
@@ -222,7 +225,7 @@ def figures(out, sweeps, variants, accurate):
     if accurate:
         fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
         for runs, style, label in [(accurate, "-", "accurate")] + [(variants[v], s, v) for v, s in
-                                                                   zip(NUMERICS_VARIANTS, ("--", ":"))]:
+                                                                   zip(NUMERICS_VARIANTS, ("--", "-.", ":"))]:
             for r in runs:
                 for a, col, scale in ((ax[0], "Rg_z", 1 / r["Rp"]), (ax[1], "n_p", 1 / r["N"]), (ax[2], "eta_r_window", 1)):
                     a.plot(r["ts"]["tGphi"], r["ts"][col] * scale, style, label=f"{label}, seed {r['seed']}")
@@ -230,7 +233,8 @@ def figures(out, sweeps, variants, accurate):
             a.set_xlabel("t G φ")
             a.set_ylabel(lab)
         ax[0].legend(fontsize=7)
-        fig.suptitle("numerics: the study's fast (100 fluid steps per shear time) and fast_fluid25 against accurate"
+        fig.suptitle("numerics: the study's fast (100 fluid steps per shear time; implicit tolerance 1e-2 and 1e-1)"
+                     " and fast_fluid25 against accurate"
                      " (N = 5000, G = 1e6, R_p = 125 nm)", fontsize=10)
         save(fig, out, "numerics_fast_vs_accurate.png")
     f23 = sweeps.get("fig02_03")
