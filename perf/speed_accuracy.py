@@ -4,12 +4,8 @@
 Usage: speed_accuracy.py OUTDIR   (reads OUTDIR/runs.tsv and OUTDIR/<run>/)
 Writes OUTDIR/table.md and OUTDIR/pareto.png.
 
-Errors are against the run `ref` over the tGphi range both runs cover:
-  Rg(t)    RMS over the rows of the relative error of <R_g>_z (reference rows,
-           variant linearly interpolated in tGphi);
-  n_p(t)   RMS over the rows of (n_p - n_p,ref) / N;
-  Rg, n_p  steady: relative error of the mean over the last 30 % of that range;
-  t_c      relative error of tGphi at which n_p first reaches N/100.
+Errors are against the run `ref`, with the measures of perf/run_errors.py
+(<R_g>(t), n_p(t), steady <R_g> and n_p, t_c, steady eta_r).
 `ref_seed2` (same settings, another seed) gives the chaotic seed-to-seed spread
 that any variant is judged against: the trajectories diverge, so errors below
 that spread are not distinguishable from noise.
