@@ -139,7 +139,7 @@ DerivedScales derive_scales(const Scene& s) {
   // beyond omega dt = 2, dt = T/pi. The `fast` preset runs between the two.
   d.dt_bound_implicit = d.dt_stable_implicit * 10 / std::acos(-1.0);
   // implicit-stiff: the normal forces, the normal damping and the sliding,
-  // twisting and rolling springs and dashpots of the sticking contacts are
+  // twisting and rolling springs and dashpots of the contacts (scaled to their caps) are
   // in the implicit solve (docs/integrators.md); what stays explicit and
   // velocity-linear is the tangential lubrication, when it is on. An
   // explicit damper eta on a coordinate of inertia mu, damped implicitly by

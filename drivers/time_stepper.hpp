@@ -74,7 +74,7 @@ struct StepStats {
   Real max_overlap_ratio = 0;
   Real upper_wall_force_x = 0;  // x-force of the upper wall on the particles
   // x-force of the lower wall on the particles: its explicit part (with the
-  // implicit-stiff integrator a sticking wall contact's sliding link acts
+  // implicit-stiff integrator a wall contact's sliding link acts
   // in the solve and is not in it).
   Real lower_wall_force_x = 0;
   int wall_contacts = 0;

@@ -11,10 +11,11 @@
 // pair carry the same c and the same n n^T), solved matrix-free with
 // block-Jacobi preconditioned conjugate gradients. Rotation is diagonal.
 //
-// The implicit-stiff integrator also links the rotation: a sticking sliding
-// contact (pair or lower wall) adds kappa J^T J, J the map from the
-// velocities (v, W) of both particles to the slip w_t = P_t(v_i - v_j +
-// (a_i W_i + a_j W_j) x n_ij) (kappa = kT dt + etaT, law::sliding_force_implicit).
+// The implicit-stiff integrator also links the rotation: a sliding contact
+// (pair or lower wall) adds kappa J^T J, J the map from the velocities
+// (v, W) of both particles to the slip w_t = P_t(v_i - v_j +
+// (a_i W_i + a_j W_j) x n_ij) (kappa = s (kT dt + etaT), s the share its
+// Coulomb cap keeps, law::sliding_force_implicit).
 // The unknowns are then 2n rows: v_i (rows i) and R_i W_i (rows n + i, a
 // velocity too, so that both halves of the residual are forces and the
 // CG's norm weighs them alike), the rotation rows being the torque balance

@@ -23,17 +23,19 @@ namespace coagflow {
 // The links of each neighbour entry for the implicit solve (and the
 // explicit rate bound): normal lubrication, and with the implicit-stiff
 // integrator also dt times the normal stiffness, the normal damping and the
-// sticking sliding springs. Both entries of a pair hold the same c, n and
+// sliding springs. Both entries of a pair hold the same c, n and
 // kappa.
 struct LubricationLinks {
   RealView coefficient;  // c (N s/m) per neighbour-list entry; 0 when outside the window
   VecView normal;        // unit normal of the pair, from the lower index to the higher
   // implicit-stiff only (allocated by ensure(entries, true)): the sliding
-  // link kappa = kT dt + etaT of a sticking contact (0: none), on the slip
+  // link kappa = s (kT dt + etaT) of a contact (s the share its Coulomb cap
+  // keeps: law::sliding_force_implicit; 0: none), on the slip
   // w_t = P_t(v_i - v_j + (a_i W_i + a_j W_j) x n_ij), and the lever arms
   // over the radii, a/R, of the entry's particle [0] and its partner [1];
-  // the spin links [twisting, rolling] (kQ dt + etaQ on n.(W_i - W_j),
-  // kR dt + etaR on P_t (W_i - W_j); law::ContactLinks).
+  // the spin links [twisting, rolling] (s (kQ dt + etaQ) on n.(W_i - W_j),
+  // s (kR dt + etaR) on P_t (W_i - W_j), each with its cap's share s;
+  // law::ContactLinks).
   RealView sliding;
   Kokkos::View<Real* [2], Kokkos::LayoutRight, MemSpace> arm, spin;
   void ensure(int entries, bool contact_links = false) {

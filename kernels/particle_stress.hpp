@@ -9,7 +9,7 @@
 // with the explicit integrator, lubrication) and, with the implicit
 // integrators, the links at the step's new velocities: the normal link
 // -c n n.(v_i - v_j) (lubrication; implicit-stiff also dt k + eta_N) and the
-// sliding link -kappa w_t of a sticking contact (implicit-stiff).
+// sliding link -kappa w_t of a contact (implicit-stiff).
 // A diagnostic, run once per fluid step: positions are the step's end, the
 // forces the step's.
 #include <array>

@@ -2,9 +2,10 @@
 // normal stiffness in the implicit solve must leave every equilibrium where
 // the laws put it and reach it without overshoot at 40 times the paper's
 // step, break a pair at the pull-off force, hold the extreme scene (or stop
-// it with advice), and, with its sliding springs in the solve, let a
-// compact cluster settle without gaining energy at 7 times the step their
-// explicit form allows.
+// it with advice), with its sliding springs in the solve let a compact
+// cluster settle without gaining energy at 7 times the step their explicit
+// form allows, and with its stick-or-slip law scaled to the Coulomb cap
+// slide a particle at the friction limit and stop it below it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,7 +25,7 @@ using coagflow::testing::TestSystem;
 
 namespace {
 
-// Four times the `fast` preset's step and 40 times the paper's: twice the
+// Twice the `fast` preset's step and 40 times the paper's: twice the
 // period of the hydration wall (2.03e-9 s), whose stiffness k0 = pi R F0 =
 // 79 N/m the implicit integrator takes explicitly; the implicit-stiff one
 // takes it in the solve.
@@ -215,6 +216,58 @@ TEST(StiffIntegrator, BondedClusterSettlesWithoutGainingEnergyAtSevenTimesTheExp
   int bonds = 0;
   for (int i = 0; i < sys->P.n; ++i) bonds += sys->contacts_of(i);
   EXPECT_EQ(bonds / 2, 36) << "the aggregate holds together";
+}
+
+TEST(StiffIntegrator, ParticleOnTheAdhesiveWallSlidesAtTheFrictionLimitAndStopsBelowIt) {
+  // A particle bonded to the adhesive lower wall (no normal load) in a fluid
+  // at rest, with the rolling limit out of reach (rolling angle pi/2, so that
+  // it slides rather than rolls), its sliding limit F_crit = mu 2 F_C,
+  // F_C = 3 pi gamma R. Dragged along x by three times F_crit it must slide
+  // at v = (F - F_crit) / (6 pi eta R), the capped friction and the drag in
+  // balance, within 0.5 % and steadily from step to step; then pushed by
+  // half F_crit, friction must stop it and its spring hold it (below 1e-4 v:
+  // what remains is the rolling spring's slow creep, the same at every step).
+  // Up to 7.5 times the large step. With the stick-or-slip choice an
+  // explicit capped force, decided on the step's start velocities, the slip
+  // reverses every step from 1e-8 s on (eta_T dt beyond the contact's
+  // inertia) and the particle below the limit never stops: it chatters at
+  // half the sliding speed.
+  Scene sc = coagflow::testing::quiet_scene();
+  sc.walls.lower = "adhesive";
+  sc.walls.surface_energy = sc.particles.surface_energy;
+  sc.particles.rolling_angle = kPi / 2;
+  const double R = sc.particles.radius, L = 16 * R, eta = sc.flow.viscosity;
+  const double Es = law::effective_young(sc.particles.young_modulus, sc.particles.poisson_ratio,
+                                         sc.walls.young_modulus, sc.walls.poisson_ratio);
+  const law::JkrScales js = law::jkr_scales(sc.walls.surface_energy, R, Es);
+  const double F_crit = sc.particles.friction * 2 * js.FC;
+  ASSERT_NEAR(js.FC, 3 * kPi * sc.walls.surface_energy * R, 1e-9 * js.FC);
+  const double push = 3 * F_crit;
+  const double v_slide = (push - F_crit) / (6 * kPi * eta * R);
+  for (double dt : {1e-9, 2e-9, kLargeStep, 1e-8, 3e-8}) {
+    SCOPED_TRACE("dt " + std::to_string(dt) + " s");
+    auto sys = make_system(sc, {L / 2, R - 0.5 * js.deltaC, L / 2}, {}, {}, {}, L, stiff(dt));
+    sys->run(static_cast<long long>(std::ceil(1e-5 / dt)));  // bonded at rest
+    sys->stepper->set_external_force(forces_view({push, 0, 0}));
+    sys->run(static_cast<long long>(std::ceil(2e-5 / dt)));  // 25 spin relaxation times c_r / k_R
+    double v_min = 1e30, v_max = -1e30;
+    for (int k = 0; k < 50; ++k) {
+      sys->step();
+      v_min = std::min(v_min, sys->v()[0]);
+      v_max = std::max(v_max, sys->v()[0]);
+    }
+    EXPECT_NEAR(0.5 * (v_min + v_max), v_slide, 5e-3 * v_slide) << "sliding at the friction limit";
+    EXPECT_LT(v_max - v_min, 1e-3 * v_slide) << "steady from step to step";
+    EXPECT_NEAR(sys->x()[1], R - 2.0 / 3.0 * law::kCbrt6 * js.deltaC, 0.05 * js.deltaC) << "on the wall at delta_eq";
+    sys->stepper->set_external_force(forces_view({0.5 * F_crit, 0, 0}));
+    sys->run(static_cast<long long>(std::ceil(2e-5 / dt)));
+    double speed = 0;
+    for (int k = 0; k < 50; ++k) {
+      sys->step();
+      speed = std::max(speed, std::fabs(sys->v()[0]));
+    }
+    EXPECT_LT(speed, 1e-4 * v_slide) << "held at rest below the limit";
+  }
 }
 
 TEST(StiffIntegrator, ExtremeSceneRunsStablyOrStopsWithAdvice) {

@@ -38,9 +38,10 @@ struct PairContactLoad {
   // integrator's links (docs/integrators.md); the force itself is as above.
   Real normal_stiffness;
   // kImplicitContact only (else 0): the normal damping eta_N and the links
-  // of the sticking tangential springs (law::ContactLinks: kT dt + etaT,
-  // kQ dt + etaQ, kR dt + etaR; 0 at a cap), which the implicit solve
-  // applies at the new velocities; force_a and the torques then leave them out.
+  // of the tangential springs (law::ContactLinks: s (kT dt + etaT),
+  // s (kQ dt + etaQ), s (kR dt + etaR), s the share each cap keeps), which
+  // the implicit solve applies at the new velocities; force_a and the
+  // torques then leave them out.
   Real normal_damping;
   Real sliding_link, twisting_link, rolling_link;
 };
@@ -56,7 +57,7 @@ KOKKOS_INLINE_FUNCTION Real contact_arm(Real R, Real overlap) { return R - Real(
 // (unused for Hertz). kFull: the whole model (JKR with damping, sliding,
 // twisting and rolling) whatever the switches in pp say. kImplicitContact:
 // the implicit-stiff integrator's contact (the normal damping and the
-// sticking sliding spring's velocity-linear part go to the links, see
+// tangential springs' velocity-linear parts go to the links, see
 // PairContactLoad). Without a run-time
 // test of a switch, a loop of calls vectorizes (GCC 12 vectorizes no select
 // on a loop-invariant condition); the caller picks kFull only when every

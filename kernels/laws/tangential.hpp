@@ -94,25 +94,45 @@ KOKKOS_FORCEINLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n,
   return r;
 }
 
-// Sliding for the implicit-stiff integrator (docs/integrators.md): the
-// spring and the Coulomb test as sliding_force, but a contact that sticks
-// returns only its spring force -kT xi (xi at this step's positions) and
-// hands its velocity-linear part to the implicit solve as the link
-// kappa = kT dt + etaT on the slip at the new velocities, so that
-// F = -kT xi - kappa w_t^{n+1} = -kT xi^{n+1} - etaT w_t^{n+1}. A slipping
-// contact keeps its capped force explicit (kappa = 0).
+// Sliding for the implicit-stiff integrator (docs/integrators.md). The
+// spring xi = P(xi_old) + dt w_t is the displacement at this step's
+// positions; the force at the step's end is F = -kT xi - kappa w_t^{n+1}
+// with kappa = kT dt + etaT, the implicit solve's part on the new slip.
+// Stick or slip scales that law as a whole, F = s (-kT xi - kappa w^{n+1}),
+// s = min(1, Fcrit / |F_trial|), F_trial its value at the old slip: the
+// contact returns the explicit part -s kT xi and hands the link s kappa to
+// the solve, so a slipping contact's force also answers to the new
+// velocities (its dashpot stays implicit) and the law is continuous across
+// the Coulomb limit (s = 1 there), where an explicit capped force flips
+// with the slip it drives once etaT dt exceeds the contact's inertia. A
+// slipping contact's spring is reset so that the old slip reproduces the
+// capped force, as in sliding_force; with kT = 0 it is cleared.
 struct ImplicitSlidingResult {
-  Vec3 force;    // on i: the spring force (sticking) or the capped force (slipping)
-  Vec3 spring;   // updated sliding spring, as sliding_force
-  Real link;     // kappa (N s/m); 0 when slipping
+  Vec3 force;    // on i: the explicit part -s kT xi
+  Vec3 spring;   // updated sliding spring (m), to store
+  Real link;     // s kappa (N s/m)
 };
+
+namespace detail {
+// s = min(1, cap / |trial|), the share of a linear law that a cap keeps; a
+// cap of zero keeps nothing.
+KOKKOS_FORCEINLINE_FUNCTION Real cap_share(Real trial_norm, Real cap) {
+  cap = math::max(cap, Real(0));
+  return trial_norm > cap ? cap / trial_norm : (cap > Real(0) ? Real(1) : Real(0));
+}
+}  // namespace detail
+
 KOKKOS_FORCEINLINE_FUNCTION ImplicitSlidingResult sliding_force_implicit(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT,
                                                                          Real etaT, Real Fcrit, Real dt) {
-  const SlidingResult sr = sliding_force(spring_old, n, w_t, kT, etaT, Fcrit, dt);
+  const Vec3 xi = project_spring(spring_old, n) + dt * w_t;
+  const Real kappa = kT * dt + etaT;
+  const Vec3 trial = -kT * xi - kappa * w_t;
+  const Real s = detail::cap_share(detail::scaled_norm(trial), Fcrit);
   ImplicitSlidingResult r;
-  r.spring = sr.spring;
-  r.force = sr.slipping ? sr.force : -kT * sr.spring;
-  r.link = sr.slipping ? Real(0) : kT * dt + etaT;
+  r.force = (-s * kT) * xi;
+  r.link = s * kappa;
+  // s = 1: xi itself; otherwise -(s trial + kappa w_t)/kT = s xi + (s - 1) kappa w_t / kT.
+  r.spring = kT > Real(0) ? s * xi + ((s - Real(1)) * kappa / kT) * w_t : Vec3();
   return r;
 }
 
@@ -140,19 +160,21 @@ KOKKOS_FORCEINLINE_FUNCTION TwistResult twisting_moment(Real angle_old, Real ome
 }
 
 // Twisting for the implicit-stiff integrator, as sliding_force_implicit:
-// a moment under its cap returns -kQ theta (theta at this step's
-// positions) and the link kQ dt + etaQ on the new relative spin about n;
-// a capped one stays explicit (link 0).
+// M = s (-kQ theta - kappa omega^{n+1}), kappa = kQ dt + etaQ, s the share
+// the cap keeps of the trial at the old relative spin about n; returns
+// -s kQ theta and the link s kappa.
 struct ImplicitTwistResult {
   Real moment, angle, link;
 };
 KOKKOS_FORCEINLINE_FUNCTION ImplicitTwistResult twisting_moment_implicit(Real angle_old, Real omega_twist, Real kQ,
                                                                          Real etaQ, Real Mcap, Real dt) {
-  const TwistResult tr = twisting_moment(angle_old, omega_twist, kQ, etaQ, Mcap, dt);
+  const Real theta = angle_old + omega_twist * dt;
+  const Real kappa = kQ * dt + etaQ;
+  const Real s = detail::cap_share(math::fabs(-kQ * theta - kappa * omega_twist), Mcap);
   ImplicitTwistResult r;
-  r.angle = tr.angle;
-  r.moment = tr.capped ? tr.moment : -kQ * tr.angle;
-  r.link = tr.capped ? Real(0) : kQ * dt + etaQ;
+  r.moment = -s * kQ * theta;
+  r.link = s * kappa;
+  r.angle = kQ > Real(0) ? s * theta + (s - Real(1)) * kappa / kQ * omega_twist : Real(0);
   return r;
 }
 
@@ -181,20 +203,23 @@ KOKKOS_FORCEINLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Ve
   return r;
 }
 
-// Rolling for the implicit-stiff integrator, as sliding_force_implicit: a
-// moment under its cap returns -kR theta and the link kR dt + etaR on the
-// new tangential relative spin; a capped one stays explicit (link 0).
+// Rolling for the implicit-stiff integrator, as sliding_force_implicit:
+// M = s (-kR theta - kappa omega_t^{n+1}), kappa = kR dt + etaR, s the
+// share the cap kR theta_crit keeps of the trial at the old tangential
+// relative spin; returns -s kR theta and the link s kappa.
 struct ImplicitRollResult {
   Vec3 moment, angle;
   Real link;
 };
 KOKKOS_FORCEINLINE_FUNCTION ImplicitRollResult rolling_moment_implicit(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR,
                                                                        Real etaR, Real Mcap, Real dt) {
-  const RollResult rr = rolling_moment(angle_old, n, omega_t, kR, etaR, Mcap, dt);
+  const Vec3 theta = project_spring(angle_old, n) + dt * omega_t;
+  const Real kappa = kR * dt + etaR;
+  const Real s = detail::cap_share(detail::scaled_norm(-kR * theta - kappa * omega_t), Mcap);
   ImplicitRollResult r;
-  r.angle = rr.angle;
-  r.moment = rr.capped ? rr.moment : -kR * rr.angle;
-  r.link = rr.capped ? Real(0) : kR * dt + etaR;
+  r.moment = (-s * kR) * theta;
+  r.link = s * kappa;
+  r.angle = kR > Real(0) ? s * theta + ((s - Real(1)) * kappa / kR) * omega_t : Vec3();
   return r;
 }
 
@@ -293,7 +318,8 @@ struct TangentialSwitches {
 // without adhesion), which a JKR contact always has.
 // The velocity-linear parts the implicit-stiff integrator takes in its
 // solve (N s/m, N m s): sliding on the slip w_t, twisting on the relative
-// spin about n, rolling on the tangential relative spin. 0: none (capped).
+// spin about n, rolling on the tangential relative spin, each scaled by the
+// share its cap keeps (*_implicit above). 0: none.
 struct ContactLinks {
   Real sliding = 0, twisting = 0, rolling = 0;
 };
