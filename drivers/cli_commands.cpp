@@ -17,6 +17,7 @@
 #include "drivers/version.hpp"
 #include "kernels/interaction_setup.hpp"
 #include "kernels/stability_ratio.hpp"
+#include "kernels/step_resolution.hpp"
 #include "drivers/run_schedule.hpp"
 
 namespace fs = std::filesystem;
@@ -98,6 +99,7 @@ int command_check(const std::string& scene_path, const std::vector<std::string>&
     for (const std::string& warning : scene_warnings(s, d)) std::printf("%s\n", warning.c_str());
     if (const std::string w = crowding_warning(ip, s.particles.radius, d.volume_fraction); !w.empty())
       std::printf("%s\n", w.c_str());
+    if (const std::string w = shear_step_warning(s, ip); !w.empty()) std::printf("%s\n", w.c_str());
     std::printf("interaction cut-offs:\n"
                 "  DLVO join gap h0 (pair)            %.4g m\n"
                 "  DLVO cut-off gap (pair)             %.4g m  (centre distance %.3f Rp)\n"

@@ -25,6 +25,7 @@
 #include "kernels/interaction_setup.hpp"
 #include "kernels/particle_stress.hpp"
 #include "kernels/stability_ratio.hpp"
+#include "kernels/step_resolution.hpp"
 
 namespace fs = std::filesystem;
 
@@ -194,6 +195,7 @@ void Simulation::open_run_folder(const RunSchedule& schedule) {
   std::vector<std::string> warnings = scene_warnings(scene_, scales);
   if (std::string w = crowding_warning(ip_, scene_.particles.radius, scales.volume_fraction); !w.empty())
     warnings.push_back(std::move(w));
+  if (std::string w = shear_step_warning(scene_, ip_); !w.empty()) warnings.push_back(std::move(w));
   for (const std::string& warning : warnings) {
     log(warning);
     std::fprintf(stderr, "coagflow: %s\n", warning.c_str());

@@ -108,9 +108,10 @@ run stiff_dt_1e-9_fs5_tol1e-4 "implicit-stiff, dt 1e-9, fs5, implicit tolerance 
 # takes 100, perf/RESULTS.md §4.8).
 FAST="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-4 time.fluid_steps_per_shear_time=25"
 run preset_fast "fast preset (25 fluid steps per shear time), a second run (idle machine)" $FAST
-# The `fast` preset as it is now (examples/presets/fast.toml): the paper's
-# 100 fluid steps per shear time (perf/RESULTS.md §4.8) and the implicit
-# solve stopped at 1e-1 of the warm start's residual (§4.10, §4.11).
+# The `fast` preset's knobs (examples/presets/fast.toml) at 1e-9 s, its
+# step until perf/RESULTS.md §4.12 (the preset now is fast_dt_2e-9): the
+# paper's 100 fluid steps per shear time (§4.8) and the implicit solve
+# stopped at 1e-1 of the warm start's residual (§4.10, §4.11).
 FAST_NOW="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-1 time.fluid_steps_per_shear_time=100"
 run fast "fast preset (examples/presets/fast.toml)" $FAST_NOW
 # The same at the tolerance it had before, 1e-2, and what sets the step at
@@ -145,6 +146,17 @@ run fast_adhesive "fast preset, adhesive lower wall" walls.lower=adhesive $FAST
 if [ -f "$OUT/ref_adhesive/cpu_s" ] && [ -f "$OUT/fast_adhesive/cpu_s" ]; then
   /usr/bin/python3 perf/fouling_point.py "$OUT/ref_adhesive" "$OUT/fast_adhesive" | tee "$OUT/fouling_point.txt"
 fi
+# The same with the `fast` preset as it is now (2e-9 s, the stick-or-slip law scaled to the caps).
+run fast_2e-9_adhesive "fast preset (dt 2e-9), adhesive lower wall" walls.lower=adhesive $FAST_NOW time.dt=2e-9
+if [ -f "$OUT/ref_adhesive/cpu_s" ] && [ -f "$OUT/fast_2e-9_adhesive/cpu_s" ]; then
+  /usr/bin/python3 perf/fouling_point.py "$OUT/ref_adhesive" "$OUT/fast_2e-9_adhesive" | tee "$OUT/fouling_point_2e-9.txt"
+fi
+
+# Larger steps again (with the stick-or-slip law continuous across the caps:
+# law::sliding_force_implicit).
+for dt in 4e-9 8e-9; do
+  run "fast_dt_$dt" "fast preset, dt $dt" $FAST_NOW time.dt=$dt
+done
 
 # The table (perf/speed_accuracy.py): errors against `ref` (= accurate, also
 # named `base` for the cost ratios), the spread from `ref_seed2`.

@@ -136,11 +136,14 @@ run stiff_dt_6e-9_fs10 "implicit-stiff, dt=6e-9, fs10" $STIFF time.dt=6e-9 time.
 run implicit_dt_1e-9 "implicit (stiff forces explicit) + fast knobs, dt=1e-9" \
     particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50 time.dt=1e-9
 # The presets (examples/presets/): `base` is accurate's numerics on the study scene.
-FAST="time.integrator=implicit-stiff time.dt=1e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-1 time.fluid_steps_per_shear_time=100"
+FAST="time.integrator=implicit-stiff time.dt=2e-9 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-1 time.fluid_steps_per_shear_time=100"
 FAST_ONE_WAY="flow.coupling=one-way time.dt=2e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-6"
 OLD_FAST="time.dt=4e-10 particles.dlvo_cutoff=1e-3 time.implicit_tolerance=1e-5 time.fluid_steps_per_shear_time=50"
 run preset_fast         "preset fast"          $FAST
 run fast_tol_1e-2       "preset fast, implicit tolerance 1e-2" $FAST time.implicit_tolerance=1e-2
+for dt in 1e-9 4e-9 8e-9; do
+  run "fast_dt_$dt"     "preset fast, dt=$dt" $FAST time.dt=$dt
+done
 run old_fast            "the earlier fast preset (implicit, dt=4e-10)" $OLD_FAST
 run preset_fast_one_way "preset fast_one_way"  $FAST_ONE_WAY
 # Precision: the same knobs with a single-precision build (Real = float for the

@@ -140,9 +140,9 @@ def compare(test, ref):
 # study/numerics/<variant>, each against accurate: the study's numerics at
 # the implicit tolerances it took (1e-2, then 1e-1) and with 25 fluid steps
 # per shear time.
-NUMERICS_VARIANTS = ("fast", "fast_tol1e-1", "fast_fluid25")
+NUMERICS_VARIANTS = ("fast", "fast_tol1e-1", "fast_fluid25", "fast_dt2e-9")
 # The same check at Rp = 400 nm (Figs. 2-3 and 7): against numerics/accurate_400.
-NUMERICS_400 = ("accurate_400", ("fast_400", "fast_400_tol1e-1"))
+NUMERICS_400 = ("accurate_400", ("fast_400", "fast_400_tol1e-1", "fast_400_dt2e-9"))
 
 
 def numerics_check(reference="accurate", variant_names=NUMERICS_VARIANTS):
@@ -225,16 +225,16 @@ def figures(out, sweeps, variants, accurate):
     if accurate:
         fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
         for runs, style, label in [(accurate, "-", "accurate")] + [(variants[v], s, v) for v, s in
-                                                                   zip(NUMERICS_VARIANTS, ("--", "-.", ":"))]:
+                                                                   zip(NUMERICS_VARIANTS, ("--", "-.", ":", (0, (5, 1, 1, 1))))]:
             for r in runs:
                 for a, col, scale in ((ax[0], "Rg_z", 1 / r["Rp"]), (ax[1], "n_p", 1 / r["N"]), (ax[2], "eta_r_window", 1)):
-                    a.plot(r["ts"]["tGphi"], r["ts"][col] * scale, style, label=f"{label}, seed {r['seed']}")
+                    a.plot(r["ts"]["tGphi"], r["ts"][col] * scale, linestyle=style, label=f"{label}, seed {r['seed']}")
         for a, lab in zip(ax, ("⟨R_g⟩ / R_p", "n_p / N", "η_r (wall)")):
             a.set_xlabel("t G φ")
             a.set_ylabel(lab)
         ax[0].legend(fontsize=7)
-        fig.suptitle("numerics: the study's fast (100 fluid steps per shear time; implicit tolerance 1e-2 and 1e-1)"
-                     " and fast_fluid25 against accurate"
+        fig.suptitle("numerics: the study's fast (100 fluid steps per shear time; implicit tolerance 1e-2 and 1e-1),"
+                     " fast_fluid25 and fast_dt2e-9 against accurate"
                      " (N = 5000, G = 1e6, R_p = 125 nm)", fontsize=10)
         save(fig, out, "numerics_fast_vs_accurate.png")
     f23 = sweeps.get("fig02_03")

@@ -1,0 +1,25 @@
+#include "kernels/step_resolution.hpp"
+
+#include <cstdio>
+
+namespace coagflow {
+
+double shear_step(const Scene& s) { return 2 * s.flow.shear_rate * s.particles.radius * s.time.dt; }
+
+std::string shear_step_warning(const Scene& s, const InteractionParams& ip) {
+  const double h0 = ip.pair.adhesive ? double(ip.pair.h0) : 0.0;
+  const double step = shear_step(s);
+  if (!(h0 > 0) || !(step > h0 / 2)) return "";
+  char buf[600];
+  std::snprintf(buf, sizeof buf,
+                "warning: in a step of time.dt = %.3g s the shear (G = %.3g 1/s, Rp = %.3g m) moves a touching "
+                "neighbour 2 G Rp dt = %.3g nm, more than half the attraction's range h0 = %.3g nm: "
+                "collisions are captured coarsely (t_c moved by 7-22 %% at 1-1.6 nm where h0 = 1.6 nm, perf/RESULTS.md "
+                "§4.12; at other h0 the bound h0/2 is an estimate); "
+                "take time.dt <= %.3g s, or check the quantity of interest against a halved time.dt",
+                s.time.dt, s.flow.shear_rate, s.particles.radius, step * 1e9, h0 * 1e9,
+                h0 / (4 * s.flow.shear_rate * s.particles.radius));
+  return buf;
+}
+
+}  // namespace coagflow
