@@ -94,23 +94,25 @@ KOKKOS_FORCEINLINE_FUNCTION SlidingResult sliding_force(Vec3 spring_old, Vec3 n,
   return r;
 }
 
-// Sliding for the implicit-stiff integrator (docs/integrators.md). The
-// spring xi = P(xi_old) + dt w_t is the displacement at this step's
-// positions; the force at the step's end is F = -kT xi - kappa w_t^{n+1}
-// with kappa = kT dt + etaT, the implicit solve's part on the new slip.
-// Stick or slip scales that law as a whole, F = s (-kT xi - kappa w^{n+1}),
-// s = min(1, Fcrit / |F_trial|), F_trial its value at the old slip: the
-// contact returns the explicit part -s kT xi and hands the link s kappa to
-// the solve, so a slipping contact's force also answers to the new
-// velocities (its dashpot stays implicit) and the law is continuous across
-// the Coulomb limit (s = 1 there), where an explicit capped force flips
-// with the slip it drives once etaT dt exceeds the contact's inertia. A
-// slipping contact's spring is reset so that the old slip reproduces the
-// capped force, as in sliding_force; with kT = 0 it is cleared.
-struct ImplicitSlidingResult {
-  Vec3 force;    // on i: the explicit part -s kT xi
-  Vec3 spring;   // updated sliding spring (m), to store
-  Real link;     // s kappa (N s/m)
+// The implicit-stiff integrator's form of a tangential spring and dashpot
+// (docs/integrators.md, "Stick or slip"): the spring x = P(x_old) + dt w is
+// the displacement at this step's positions, and the load at the step's end
+// is -k x - kappa w^{n+1}, kappa = k dt + eta, whose velocity part the
+// implicit solve takes. The cap scales that law as a whole,
+// s (-k x - kappa w^{n+1}) with s = min(1, cap / |trial|), the trial being
+// its value at the old velocity w: the load returned is the explicit part
+// -s k x, the link s kappa goes to the solve, so a slipping contact also
+// answers to the new velocities (its dashpot stays implicit) and the law is
+// continuous across the cap (s = 1 there), where an explicit capped load
+// flips with the slip it drives once eta dt exceeds the contact's inertia.
+// A capped spring is reset so that the old velocity reproduces the capped
+// load, as in sliding_force; with k = 0 it is cleared. Sliding (w the slip
+// w_t, k = kT) and rolling (w the tangential relative spin, k = kR) take it
+// as it is, twisting in its scalar form (twisting_moment_implicit).
+struct ImplicitSpringLoad {
+  Vec3 load;    // on i, the explicit part -s k x: the sliding force or the rolling moment
+  Vec3 spring;  // updated spring (m or rad), to store
+  Real link;    // s kappa (N s/m or N m s)
 };
 
 namespace detail {
@@ -120,20 +122,26 @@ KOKKOS_FORCEINLINE_FUNCTION Real cap_share(Real trial_norm, Real cap) {
   cap = math::max(cap, Real(0));
   return trial_norm > cap ? cap / trial_norm : (cap > Real(0) ? Real(1) : Real(0));
 }
+
+KOKKOS_FORCEINLINE_FUNCTION ImplicitSpringLoad scaled_spring_implicit(Vec3 spring_old, Vec3 n, Vec3 w, Real k,
+                                                                       Real eta, Real cap, Real dt) {
+  const Vec3 x = project_spring(spring_old, n) + dt * w;
+  const Real kappa = k * dt + eta;
+  const Real s = cap_share(scaled_norm(-k * x - kappa * w), cap);
+  ImplicitSpringLoad r;
+  r.load = (-s * k) * x;
+  r.link = s * kappa;
+  // s = 1: x itself; otherwise -(s trial + kappa w)/k = s x + (s - 1) kappa w / k.
+  r.spring = k > Real(0) ? s * x + ((s - Real(1)) * kappa / k) * w : Vec3();
+  return r;
+}
 }  // namespace detail
 
-KOKKOS_FORCEINLINE_FUNCTION ImplicitSlidingResult sliding_force_implicit(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT,
-                                                                         Real etaT, Real Fcrit, Real dt) {
-  const Vec3 xi = project_spring(spring_old, n) + dt * w_t;
-  const Real kappa = kT * dt + etaT;
-  const Vec3 trial = -kT * xi - kappa * w_t;
-  const Real s = detail::cap_share(detail::scaled_norm(trial), Fcrit);
-  ImplicitSlidingResult r;
-  r.force = (-s * kT) * xi;
-  r.link = s * kappa;
-  // s = 1: xi itself; otherwise -(s trial + kappa w_t)/kT = s xi + (s - 1) kappa w_t / kT.
-  r.spring = kT > Real(0) ? s * xi + ((s - Real(1)) * kappa / kT) * w_t : Vec3();
-  return r;
+// Sliding for the implicit-stiff integrator: F = s (-kT xi - kappa w_t^{n+1}),
+// kappa = kT dt + etaT, s the share the Coulomb cap Fcrit keeps.
+KOKKOS_FORCEINLINE_FUNCTION ImplicitSpringLoad sliding_force_implicit(Vec3 spring_old, Vec3 n, Vec3 w_t, Real kT,
+                                                                      Real etaT, Real Fcrit, Real dt) {
+  return detail::scaled_spring_implicit(spring_old, n, w_t, kT, etaT, Fcrit, dt);
 }
 
 struct TwistResult {
@@ -205,22 +213,10 @@ KOKKOS_FORCEINLINE_FUNCTION RollResult rolling_moment(Vec3 angle_old, Vec3 n, Ve
 
 // Rolling for the implicit-stiff integrator, as sliding_force_implicit:
 // M = s (-kR theta - kappa omega_t^{n+1}), kappa = kR dt + etaR, s the
-// share the cap kR theta_crit keeps of the trial at the old tangential
-// relative spin; returns -s kR theta and the link s kappa.
-struct ImplicitRollResult {
-  Vec3 moment, angle;
-  Real link;
-};
-KOKKOS_FORCEINLINE_FUNCTION ImplicitRollResult rolling_moment_implicit(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR,
+// share the cap kR theta_crit keeps (load: the moment, spring: the angle).
+KOKKOS_FORCEINLINE_FUNCTION ImplicitSpringLoad rolling_moment_implicit(Vec3 angle_old, Vec3 n, Vec3 omega_t, Real kR,
                                                                        Real etaR, Real Mcap, Real dt) {
-  const Vec3 theta = project_spring(angle_old, n) + dt * omega_t;
-  const Real kappa = kR * dt + etaR;
-  const Real s = detail::cap_share(detail::scaled_norm(-kR * theta - kappa * omega_t), Mcap);
-  ImplicitRollResult r;
-  r.moment = (-s * kR) * theta;
-  r.link = s * kappa;
-  r.angle = kR > Real(0) ? s * theta + ((s - Real(1)) * kappa / kR) * omega_t : Vec3();
-  return r;
+  return detail::scaled_spring_implicit(angle_old, n, omega_t, kR, etaR, Mcap, dt);
 }
 
 struct TangentialCoefficients {
@@ -333,8 +329,8 @@ KOKKOS_FORCEINLINE_FUNCTION void tangential_contact_load(const TangentialCoeffic
                                                          ContactSprings& springs, ContactLinks& links) {
   if (kFull || on.sliding) {
     if constexpr (kImplicit) {
-      const ImplicitSlidingResult sr = sliding_force_implicit(old.slide, n, w_t, tc.kT, tc.etaT, tc.Fcrit, dt);
-      Ft += sr.force;
+      const ImplicitSpringLoad sr = sliding_force_implicit(old.slide, n, w_t, tc.kT, tc.etaT, tc.Fcrit, dt);
+      Ft += sr.load;
       springs.slide = sr.spring;
       links.sliding = sr.link;
     } else {
@@ -357,10 +353,10 @@ KOKKOS_FORCEINLINE_FUNCTION void tangential_contact_load(const TangentialCoeffic
   }
   if (kFull || (on.rolling && tc.kR > 0)) {
     if constexpr (kImplicit) {
-      const ImplicitRollResult rr =
+      const ImplicitSpringLoad rr =
           rolling_moment_implicit(old.roll, n, tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt);
-      M += rr.moment;
-      springs.roll = rr.angle;
+      M += rr.load;
+      springs.roll = rr.spring;
       links.rolling = rr.link;
     } else {
       const RollResult rr = rolling_moment(old.roll, n, tangential_part(dOm, n), tc.kR, tc.etaR, tc.Mroll_cap, dt);
