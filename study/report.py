@@ -49,6 +49,7 @@ QUANTITIES = {  # name: (what, function of a run)
     "tGphi_f_N100": ("t G phi at n_w = N/100", lambda r: r["summary"]["tGphi_f"]["N/100"]),
     "tGphi_f_N3": ("t G phi at n_w = N/3", lambda r: r["summary"]["tGphi_f"]["N/3"]),
     "cpu_h": ("CPU hours", lambda r: r["cpu_s"] / 3600 if r["cpu_s"] else None),
+    "dt_ns": ("particle step, ns", lambda r: r["scene"]["time"]["dt"] * 1e9),
 }
 
 
@@ -89,6 +90,16 @@ def read_sweep(name):
     runs = [read_point(os.path.join(folder, d)) for d in sorted(os.listdir(folder))
             if os.path.isdir(os.path.join(folder, d))]
     return [r for r in runs if r is not None]
+
+
+# A figure's points below G = 1e5 run at a larger step (study/README.md) from
+# a sweep file of their own, X_lowG.toml beside X.toml: the report counts
+# them as X's points.
+LOW_G = "_lowG"
+
+
+def read_study_sweep(name):
+    return read_sweep(name) + read_sweep(name + LOW_G)
 
 
 def parameter_key(run):
@@ -143,12 +154,26 @@ def compare(test, ref):
 NUMERICS_VARIANTS = ("fast", "fast_tol1e-1", "fast_fluid25", "fast_dt2e-9")
 # The same check at Rp = 400 nm (Figs. 2-3 and 7): against numerics/accurate_400.
 NUMERICS_400 = ("accurate_400", ("fast_400", "fast_400_tol1e-1", "fast_400_dt2e-9"))
+# The step of the low-G points (G < 1e5), 2e-9 and 4e-9 s, at G = 1e5 and
+# Rp = 400 nm, gamma = 0.3 mJ m^-2: against fig02_03's point there (1e-9 s,
+# three seeds).
+STEP_CHECK_400 = (("fig02_03", "shear_rate=100000.0_surface_energy=0.0003"),
+                  ("fast_400_G1e5_dt2e-9", "fast_400_G1e5_dt4e-9"))
+
+
+def reference_runs(reference):
+    """A numerics/<name> sweep, or (sweep, parameter key): the seeds of one study point."""
+    if isinstance(reference, tuple):
+        sweep, key = reference
+        return sorted((r for r in read_sweep(sweep) if parameter_key(r) == key), key=lambda r: r["seed"])
+    return read_sweep(f"numerics/{reference}")
 
 
 def numerics_check(reference="accurate", variant_names=NUMERICS_VARIANTS):
-    accurate = read_sweep(f"numerics/{reference}")
+    accurate = reference_runs(reference)
     by_seed = {r["seed"]: r for r in accurate}
     result = {"accurate_seed_spread": compare(accurate[1], accurate[0]) if len(accurate) >= 2 else None,
+              "accurate_seed3_spread": compare(accurate[2], accurate[0]) if len(accurate) >= 3 else None,
               "cpu_s": {"accurate": [r["cpu_s"] for r in accurate]}}
     variants = {}
     for variant in variant_names:
@@ -305,15 +330,17 @@ def table(name, groups):
     return "\n".join(lines) + "\n"
 
 
-def numerics_table(numerics, variant_names=NUMERICS_VARIANTS, title="Numerics: against accurate"):
-    """Relative differences against accurate, in %, beside accurate's seed-to-seed difference."""
+def numerics_table(numerics, variant_names=NUMERICS_VARIANTS, title="Numerics: against accurate", reference="accurate"):
+    """Relative differences against the reference, in %, beside its seed-to-seed difference."""
     cols = ["Rg_z(t)", "n_p(t)", "eta_r_window(t)", "Rg_over_Rp", "n_p_over_N", "eta_r", "tGphi_c_N100"]
     lines = [f"## {title} (relative difference, %; (t): RMS over the run)", "",
-             "| run | " + " | ".join(cols) + " | accurate CPU / its CPU |", "|---|" + "---|" * (len(cols) + 1)]
+             "| run | " + " | ".join(cols) + f" | {reference} CPU / its CPU |", "|---|" + "---|" * (len(cols) + 1)]
     rows = [(f"{v}, {seed}", c, numerics.get(f"cpu_ratio_accurate_over_{v}")) for v in variant_names
             for seed, c in numerics.get(f"{v}_vs_accurate", {}).items()]
     if numerics.get("accurate_seed_spread"):
-        rows.append(("accurate seed 2 against seed 1", numerics["accurate_seed_spread"], None))
+        rows.append((f"{reference} seed 2 against seed 1", numerics["accurate_seed_spread"], None))
+    if numerics.get("accurate_seed3_spread"):
+        rows.append((f"{reference} seed 3 against seed 1", numerics["accurate_seed3_spread"], None))
     for name, c, ratio in rows:
         cells = ["–" if c.get(k) is None else f"{100 * c[k]:.1f}" if k.endswith("(t)") else f"{100 * c[k]:+.1f}"
                  for k in cols]
@@ -334,15 +361,18 @@ def main():
         names = [w[:-len(".toml")] for line in f if not line.startswith("#") for w in line.split()]
     numerics, variants, accurate = numerics_check()
     numerics_400, variants_400, accurate_400 = numerics_check(*NUMERICS_400)
-    sweeps = {n: group(read_sweep(n)) for n in names if not n.startswith("numerics/")}
+    step_400, step_variants_400, _ = numerics_check(*STEP_CHECK_400)
+    sweeps = {n: group(read_study_sweep(n)) for n in names if not n.startswith("numerics/") and not n.endswith(LOW_G)}
     sweeps = {n: g for n, g in sweeps.items() if g}
     numbers = {"numerics": numerics, "sweeps": {}, "cpu_hours": {}}
     for n, groups in sweeps.items():
         numbers["sweeps"][n] = {k: {q: g[q] for q in QUANTITIES} for k, g in groups.items()}
         numbers["cpu_hours"][n] = sum(r["cpu_s"] or 0 for g in groups.values() for r in g["runs"]) / 3600
     numbers["cpu_hours"]["numerics"] = sum(r["cpu_s"] or 0 for r in sum(variants.values(), accurate)
-                                           + sum(variants_400.values(), accurate_400)) / 3600
+                                           + sum(variants_400.values(), accurate_400)
+                                           + sum(step_variants_400.values(), [])) / 3600
     numbers["numerics_400"] = numerics_400
+    numbers["step_check_400_G1e5"] = step_400
     figure_sets = figure_views(sweeps)
     if figure_sets.get("fig07"):
         f7 = figure_sets["fig07"]
@@ -355,6 +385,8 @@ def main():
         f.write("# The paper-scale study: numbers (written by study/report.py)\n\n")
         f.write(numerics_table(numerics, title="Numerics at Rp = 125 nm: against accurate"))
         f.write(numerics_table(numerics_400, NUMERICS_400[1], "Numerics at Rp = 400 nm: against accurate_400"))
+        f.write(numerics_table(step_400, STEP_CHECK_400[1], "The step of the low-G points, at G = 1e5 and Rp = 400 nm:"
+                               " against 1e-9 s (fig02_03, gamma = 0.3 mJ m^-2)", reference="1e-9 s"))
         f.write("## CPU hours per sweep\n\n" + "".join(f"- {n}: {h:.2f}\n" for n, h in numbers["cpu_hours"].items()))
         f.write("\n## Points (mean ± seed spread)\n\n")
         for n, groups in sweeps.items():

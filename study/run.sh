@@ -52,7 +52,21 @@ fi
 SWEEPS=()
 for group in "${GROUPS_[@]}"; do
   files=()
-  for f in $group; do [ $# -eq 0 ] && f=study/$f; files+=("$f"); "$BIN" check "$f" > /dev/null; done
+  for f in $group; do
+    [ $# -eq 0 ] && f=study/$f
+    files+=("$f")
+    "$BIN" check "$f" > /dev/null
+    # A kept snapshot named after no point would be deleted unnoticed.
+    keep=${f%.toml}.keep_snapshots
+    if [ -f "$keep" ]; then
+      missing=$(grep -vxF -f <("$BIN" sweep "$f" --list) "$keep" || true)
+      if [ -n "$missing" ]; then
+        echo "study/run.sh: $keep names points that $f does not have: $missing" >&2
+        echo "  (the names are those of \`coagflow sweep $f --list\`)" >&2
+        exit 2
+      fi
+    fi
+  done
   SWEEPS+=("${files[@]}")
   /usr/bin/python3 study/queue.py "$BIN" "${files[@]}" >> "$queue"
 done
