@@ -26,6 +26,7 @@ import math
 import os
 import re
 import statistics
+import sys
 import tomllib
 
 import matplotlib
@@ -33,6 +34,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+import plot_paper  # noqa: E402  (Fig. 8's snapshot picture, the same as for the CPU-sized runs)
 
 HERE = os.path.dirname(os.path.abspath(__file__))  # the study folder (--study for another)
 # Two-sided 95 % quantiles of Student's t for 1 ... 30 degrees of freedom.
@@ -379,6 +383,12 @@ def main():
         for psi in sorted({r["psi"] for g in f7.values() for r in g["runs"]}):
             pts = [(r["G"], r["summary"]["t_c"]["N/100"]) for g in f7.values() for r in g["runs"] if r["psi"] == psi]
             numbers.setdefault("t_c_slope_vs_G", {})[f"psi={psi:g}"] = slope_fit(pts)
+    # Fig. 8: the final states of the kept snapshots (fig08_09_10*.keep_snapshots),
+    # the lowest and the highest G that have one; their counts go to numbers.json.
+    if figure_sets.get("fig08_09_10"):
+        pictured = [r for g in figure_sets["fig08_09_10"].values() for r in g["runs"]
+                    if os.path.exists(os.path.join(r["dir"], "snapshots.h5"))]
+        plot_paper.fig08(pictured, args.out, numbers)
     with open(os.path.join(args.out, "numbers.json"), "w") as f:
         json.dump(numbers, f, indent=1, sort_keys=True)
     with open(os.path.join(args.out, "tables.md"), "w") as f:
