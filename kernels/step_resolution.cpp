@@ -6,6 +6,12 @@ namespace coagflow {
 
 double shear_step(const Scene& s) { return 2 * s.flow.shear_rate * s.particles.radius * s.time.dt; }
 
+double resolving_step(const Scene& s, const InteractionParams& ip) {
+  const double h0 = ip.pair.adhesive ? double(ip.pair.h0) : 0.0;
+  const double per_dt = 2 * s.flow.shear_rate * s.particles.radius;  // shear_step / dt
+  return h0 > 0 && per_dt > 0 ? h0 / (2 * per_dt) : 0.0;
+}
+
 std::string shear_step_warning(const Scene& s, const InteractionParams& ip) {
   const double h0 = ip.pair.adhesive ? double(ip.pair.h0) : 0.0;
   const double step = shear_step(s);
@@ -17,8 +23,7 @@ std::string shear_step_warning(const Scene& s, const InteractionParams& ip) {
                 "collisions are captured coarsely (t_c moved by 7-22 %% at 1-1.6 nm where h0 = 1.6 nm, perf/RESULTS.md "
                 "§4.12; at other h0 the bound h0/2 is an estimate); "
                 "take time.dt <= %.3g s, or check the quantity of interest against a halved time.dt",
-                s.time.dt, s.flow.shear_rate, s.particles.radius, step * 1e9, h0 * 1e9,
-                h0 / (4 * s.flow.shear_rate * s.particles.radius));
+                s.time.dt, s.flow.shear_rate, s.particles.radius, step * 1e9, h0 * 1e9, resolving_step(s, ip));
   return buf;
 }
 

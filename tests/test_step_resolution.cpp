@@ -33,6 +33,23 @@ TEST(StepResolution, ShearStepIsTwiceTheShearRateTimesTheRadiusAndTheStep) {
   EXPECT_NEAR(shear_step(s), 0.5e-9, 1e-12 * 0.5e-9);
 }
 
+TEST(StepResolution, TheResolvingStepPutsTheShearStepAtHalfTheJoinGap) {
+  for (const char* radius : {"particles.radius=125e-9", "particles.radius=400e-9"})
+    for (const char* gamma : {"particles.surface_energy=1e-4", "particles.surface_energy=3e-4"}) {
+      const Scene s = load_scene("", {"flow.shear_rate=1e5", radius, gamma});
+      const InteractionParams ip = make_interaction_params(s, box_length(s), s.particles.radius);
+      Scene at = s;
+      at.time.dt = resolving_step(s, ip);
+      EXPECT_NEAR(shear_step(at), ip.pair.h0 / 2, 1e-12 * ip.pair.h0) << radius << " " << gamma;
+    }
+  // Nothing to resolve without adhesion or without shear.
+  for (const std::vector<std::string>& o : {std::vector<std::string>{"particles.surface_energy=0"},
+                                           {"flow.shear_rate=0", "time.end_tGphi=0", "time.end_time=1e-6"}}) {
+    const Scene s = load_scene("", o);
+    EXPECT_EQ(resolving_step(s, make_interaction_params(s, box_length(s), s.particles.radius)), 0.0);
+  }
+}
+
 TEST(StepResolution, WarnedBeyondHalfTheJoinGapAndNotBelow) {
   // The `fast` preset's step at the paper's values: 0.5 nm against
   // h0 / 2 = 0.79 nm at G = 1e6 and Rp = 125 nm, no warning; at 400 nm
