@@ -115,7 +115,7 @@ int command_check(const std::string& scene_path, const std::vector<std::string>&
       std::printf("  DLVO join gap h0 (wall)             %.4g m\n  DLVO cut-off gap (wall)             %.4g m\n",
                   ip.wall.h0, ip.wall.dlvo_cutoff_gap);
     // What sets an accurate step (kernels/step_resolution.hpp), printed for
-    // every scene so that a user sees the room a larger step has.
+    // every adhesive scene, so that a user sees the room a larger step has.
     if (const double dt_resolved = resolving_step(s, ip); dt_resolved > 0)
       std::printf("  shear step 2 G Rp dt                %.4g m  (%.2f h0; h0/2 at time.dt = %.3g s: a larger step "
                   "captures coarsely, and other errors can need a smaller one, perf/RESULTS.md §4.12)\n",
