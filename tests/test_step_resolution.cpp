@@ -43,8 +43,9 @@ TEST(StepResolution, TheResolvingStepPutsTheShearStepAtHalfTheJoinGap) {
       EXPECT_NEAR(shear_step(at), ip.pair.h0 / 2, 1e-12 * ip.pair.h0) << radius << " " << gamma;
     }
   // Nothing to resolve without adhesion or without shear.
-  for (const std::vector<std::string>& o : {std::vector<std::string>{"particles.surface_energy=0"},
-                                           {"flow.shear_rate=0", "time.end_tGphi=0", "time.end_time=1e-6"}}) {
+  const std::vector<std::vector<std::string>> nothing_to_resolve = {
+      {"particles.surface_energy=0"}, {"flow.shear_rate=0", "time.end_tGphi=0", "time.end_time=1e-6"}};
+  for (const std::vector<std::string>& o : nothing_to_resolve) {
     const Scene s = load_scene("", o);
     EXPECT_EQ(resolving_step(s, make_interaction_params(s, box_length(s), s.particles.radius)), 0.0);
   }
