@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Turn the paper-reproduction sweeps into PNGs shaped like Kroupa et al. Figs. 2-11.
 
-    /usr/bin/python3 scripts/plot_paper.py [RUNS] [-o docs/figures]
+    /usr/bin/python3 scripts/plot_paper.py [RUNS] [-o docs/figures/cpu_sized]
 
 RUNS is the folder `examples/paper/run_cpu.sh` writes (default paper_cpu.run):
 one sub-folder per sweep (shear_rate, surface_energy, particle_size, viscosity,
@@ -444,7 +444,7 @@ def fig11(visc, we, out, numbers):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="?", default="paper_cpu.run")
-    ap.add_argument("-o", "--out", default="docs/figures")
+    ap.add_argument("-o", "--out", default="docs/figures/cpu_sized")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     s = {name: read_sweep(a.runs, name) for name in (

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Every number and figure of the paper-scale study, from its run folders.
 
-    /usr/bin/python3 study/report.py [-o study/report]
+    /usr/bin/python3 study/report.py [-o study/report] [--figures docs/figures]
 
 Reads each sweep folder of study/SWEEPS (study/<sweep>/<point>/ with
 scene.toml, summary.json and timeseries.csv, and <point>.cpu, the point's CPU
@@ -11,7 +11,9 @@ seconds) and writes into the output folder:
     0 for one seed), min, max and the seeds it has; the numerics check; the
     fit of log t_c against log G; the CPU time per sweep;
   - tables.md: the same as Markdown tables;
-  - fig*.png: the paper's figures with seed error bars.
+  - the numerics check's and the finite-size figures;
+and into docs/figures/ the paper's figures (study/paper_figures.py) with
+seed error bars, each one the study has points for.
 Only finished points count (summary.json says "finished"); a sweep without
 any draws nothing. The numerics check compares the `fast` runs against the
 `accurate` ones of study/numerics: relative RMS difference of <R_g>(t),
@@ -37,6 +39,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
 import plot_paper  # noqa: E402  (Fig. 8's snapshot picture, the same as for the CPU-sized runs)
+import paper_figures  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))  # the study folder (--study for another)
 # Two-sided 95 % quantiles of Student's t for 1 ... 30 degrees of freedom.
@@ -207,29 +210,6 @@ def slope_fit(points):
     return {"slope": float(coef[0]), "ci95": [float(coef[0] - t * se), float(coef[0] + t * se)], "points": len(pts)}
 
 
-def errorbar(ax, groups, x_of, q, label, scale=1.0, **kw):
-    pts = sorted((x_of(g["runs"][0]), g[q]) for g in groups.values() if g[q])
-    if not pts:
-        return
-    ax.errorbar([p[0] for p in pts], [p[1]["mean"] * scale for p in pts], yerr=[p[1]["spread"] * scale for p in pts],
-                capsize=3, marker="o", label=label, **kw)
-
-
-def by_value(groups, key):
-    """(value, the groups whose runs have that value of `key`), in increasing value."""
-    for v in sorted({r[key] for g in groups.values() for r in g["runs"]}):
-        yield v, {k: g for k, g in groups.items() if g["runs"][0][key] == v}
-
-
-def against_G(ax, ylabel, log_y=False):
-    ax.set_xscale("log")
-    if log_y:
-        ax.set_yscale("log")
-    ax.set_xlabel("G (s$^{-1}$)")
-    ax.set_ylabel(ylabel)
-    ax.legend(fontsize=8)
-
-
 def save(fig, out, name):
     fig.tight_layout()
     fig.savefig(os.path.join(out, name), dpi=120)
@@ -266,46 +246,6 @@ def figures(out, sweeps, variants, accurate):
                      " fast_fluid25 and fast_dt2e-9 against accurate"
                      " (N = 5000, G = 1e6, R_p = 125 nm)", fontsize=10)
         save(fig, out, "numerics_fast_vs_accurate.png")
-    f23 = sweeps.get("fig02_03")
-    if f23:
-        fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-        for gamma, sub in by_value(f23, "gamma"):
-            errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$")
-            errorbar(ax[1], sub, lambda r: r["G"], "eta_r", f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$")
-        for a, lab in zip(ax, ("steady ⟨R_g⟩ / R_p", "steady η_r")):
-            against_G(a, lab)
-        fig.suptitle("Figs. 2-3 at paper scale (N = 5000, R_p = 400 nm, φ = 0.09; mean ± seed spread)")
-        save(fig, out, "fig03_steady_vs_G.png")
-    f7 = sweeps.get("fig07")
-    if f7:
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        for psi, sub in by_value(f7, "psi"):
-            errorbar(ax, sub, lambda r: r["G"], "tGphi_c_N100", f"ψ = {psi * 1e3:g} mV, t_c(N/100)")
-        against_G(ax, "t_c G φ", log_y=True)
-        ax.set_title("Fig. 7 at paper scale (R_p = 400 nm, γ = 0.3 mJ m$^{-2}$)")
-        save(fig, out, "fig07_tc_vs_G.png")
-    f9 = sweeps.get("fig08_09_10")
-    if f9:
-        fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-        for phi, sub in by_value(f9, "phi"):
-            errorbar(ax[0], sub, lambda r: r["G"], "n_w_over_N", f"φ = {phi:g}")
-            errorbar(ax[1], sub, lambda r: r["G"], "tGphi_f_N100", f"φ = {phi:g}, t_f(N/100)")
-            errorbar(ax[1], sub, lambda r: r["G"], "tGphi_c_N100", f"φ = {phi:g}, t_c(N/100)", ls="--")
-        for a, lab in zip(ax, ("steady n_w / N", "t G φ")):
-            against_G(a, lab)
-        fig.suptitle("Figs. 9-10 at paper scale (adhesive lower wall, R_p = 125 nm)")
-        save(fig, out, "fig09_10_wall_vs_G.png")
-    for name, key, xlabel, title in (("fig04", "Rp", "R_p", "Fig. 4"), ("fig05", "phi", "φ", "Fig. 5"),
-                                     ("fig11", "gamma_w", "γ_w", "Fig. 11")):
-        s = sweeps.get(name)
-        if not s:
-            continue
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        for v, sub in by_value(s, key):
-            errorbar(ax, sub, lambda r: r["G"], "eta_r", f"{xlabel} = {v:g}")
-        against_G(ax, "steady η_r")
-        ax.set_title(f"{title} at paper scale")
-        save(fig, out, f"{name}_eta_vs_G.png")
     fs = sweeps.get("finite_size", {}) | sweeps.get("finite_size_large", {})
     if fs:
         fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -357,10 +297,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("-o", "--out", default=None, help="output folder (default STUDY/report)")
     ap.add_argument("--study", default=None, help="the study folder (default: this script's)")
+    ap.add_argument("--figures", default=None, help="the paper's figures (default: docs/figures beside STUDY)")
     args = ap.parse_args()
     HERE = os.path.abspath(args.study or HERE)
     args.out = args.out or os.path.join(HERE, "report")
+    args.figures = args.figures or os.path.join(HERE, "..", "docs", "figures")
     os.makedirs(args.out, exist_ok=True)
+    os.makedirs(args.figures, exist_ok=True)
     with open(os.path.join(HERE, "SWEEPS")) as f:
         names = [w[:-len(".toml")] for line in f if not line.startswith("#") for w in line.split()]
     numerics, variants, accurate = numerics_check()
@@ -388,7 +331,7 @@ def main():
     if figure_sets.get("fig08_09_10"):
         pictured = [r for g in figure_sets["fig08_09_10"].values() for r in g["runs"]
                     if os.path.exists(os.path.join(r["dir"], "snapshots.h5"))]
-        plot_paper.fig08(pictured, args.out, numbers)
+        plot_paper.fig08(pictured, args.figures, numbers)
     with open(os.path.join(args.out, "numbers.json"), "w") as f:
         json.dump(numbers, f, indent=1, sort_keys=True)
     with open(os.path.join(args.out, "tables.md"), "w") as f:
@@ -402,6 +345,7 @@ def main():
         for n, groups in sweeps.items():
             f.write(table(n, groups) + "\n")
     figures(args.out, figure_sets, variants, accurate)
+    paper_figures.draw(figure_sets, args.figures, numbers.get("t_c_slope_vs_G", {}))
     print(f"wrote {args.out}: {sum(len(g) for g in sweeps.values())} parameter sets in {len(sweeps)} sweeps")
 
 

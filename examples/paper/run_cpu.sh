@@ -7,7 +7,7 @@
 # Measured: 11 min wall on the 2-core machine (2026-12-23, docs/VALIDATION.md,
 # "How to reproduce"). Finished runs are skipped and interrupted ones
 # resumed, so it can be restarted after a kill.
-# Figures: docs/figures/*.png; numbers: OUT/numbers.json; timings: OUT/timing.log.
+# Figures: docs/figures/cpu_sized/*.png; numbers: OUT/numbers.json; timings: OUT/timing.log.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
@@ -44,5 +44,5 @@ q2=$!
 wait "$q1" "$q2"
 stamp "all sweeps done ($((SECONDS - t_all)) s)"
 
-/usr/bin/python3 "$repo/scripts/plot_paper.py" "$out" -o "$repo/docs/figures"
+/usr/bin/python3 "$repo/scripts/plot_paper.py" "$out" -o "$repo/docs/figures/cpu_sized"
 stamp "figures done ($((SECONDS - t_all)) s)"
