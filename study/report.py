@@ -340,7 +340,9 @@ def main():
         f.write(numerics_table(numerics_400, NUMERICS_400[1], "Numerics at Rp = 400 nm: against accurate_400"))
         f.write(numerics_table(step_400, STEP_CHECK_400[1], "The step of the low-G points, at G = 1e5 and Rp = 400 nm:"
                                " against 1e-9 s (fig02_03, gamma = 0.3 mJ m^-2)", reference="1e-9 s"))
-        f.write("## CPU hours per sweep\n\n" + "".join(f"- {n}: {h:.2f}\n" for n, h in numbers["cpu_hours"].items()))
+        f.write("## CPU hours per sweep (a figure's X_lowG points counted in X)\n\n"
+                + "".join(f"- {n}: {h:.2f}\n" for n, h in numbers["cpu_hours"].items())
+                + f"- **all finished points: {sum(numbers['cpu_hours'].values()):.2f}**\n")
         f.write("\n## Points (mean ± seed spread)\n\n")
         for n, groups in sweeps.items():
             f.write(table(n, groups) + "\n")
