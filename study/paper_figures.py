@@ -79,6 +79,16 @@ def against_G(ax, ylabel, log_y=False):
     ax.legend(fontsize=7)
 
 
+# At R_p = 400 nm and G >= 5e5 the upper wall reads 1-3 % above the bulk stress
+# with the paper's equations (docs/VALIDATION.md, "The numerics"): both are drawn.
+VISCOSITY_LABEL = "steady η_r (solid: upper wall, dashed: bulk stress)"
+
+
+def viscosity(ax, groups, label, colour):
+    errorbar(ax, groups, lambda r: r["G"], "eta_r", label, color=colour)
+    errorbar(ax, groups, lambda r: r["G"], "eta_r_bulk", None, color=colour, ls="--", marker="s", alpha=0.6)
+
+
 def close(a, b):
     return abs(a - b) <= 1e-9 * max(abs(a), abs(b), 1e-30)
 
@@ -111,12 +121,12 @@ def fig03(views, out):
     if not f:
         return
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for gamma, sub in by_value(f, "gamma"):
+    for k, (gamma, sub) in enumerate(by_value(f, "gamma")):
         lab = f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$ ({seeds_label(sub)})"
-        errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", lab)
-        errorbar(ax[1], sub, lambda r: r["G"], "eta_r", lab)
+        errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", lab, color=f"C{k}")
+        viscosity(ax[1], sub, lab, f"C{k}")
     against_G(ax[0], "steady ⟨R_g⟩ / R_p")
-    against_G(ax[1], "steady η_r (upper wall)")
+    against_G(ax[1], VISCOSITY_LABEL)
     fig.suptitle(f"Fig. 3: R_p = 400 nm, φ = 0.09, ψ = 0 ({STUDY})", fontsize=9)
     save(fig, out, "fig03_steady_rg_eta_vs_G_gamma.png")
 
@@ -126,12 +136,12 @@ def fig04(views, out):
     if not f or len({g["runs"][0]["Rp"] for g in f.values()}) < 2:
         return
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for Rp, sub in by_value(f, "Rp"):
+    for k, (Rp, sub) in enumerate(by_value(f, "Rp")):
         lab = f"R_p = {Rp * 1e9:.0f} nm ({seeds_label(sub)})"
-        errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", lab)
-        errorbar(ax[1], sub, lambda r: r["G"], "eta_r", lab)
+        errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", lab, color=f"C{k}")
+        viscosity(ax[1], sub, lab, f"C{k}")
     against_G(ax[0], "steady ⟨R_g⟩ / R_p")
-    against_G(ax[1], "steady η_r (upper wall)")
+    against_G(ax[1], VISCOSITY_LABEL)
     fig.suptitle(f"Fig. 4: γ = 0.1 mJ m$^{{-2}}$, φ = 0.09, ψ = 0 ({STUDY})", fontsize=9)
     save(fig, out, "fig04_steady_rg_vs_G_Rp.png")
 
