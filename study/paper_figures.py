@@ -65,7 +65,8 @@ def seed_band(ax, runs, column, scale_of, label, **kw):
     c = np.array(curves)
     some = np.isfinite(c).any(axis=0)  # eta_r's window mean starts after its first window
     c, grid = c[:, some], grid[some]
-    line, = ax.plot(grid, np.nanmean(c, axis=0), label=f"{label} ({len(curves)} seeds)", **kw)
+    seeds = f"{len(curves)} seed" + ("s" if len(curves) > 1 else "")
+    line, = ax.plot(grid, np.nanmean(c, axis=0), label=f"{label} ({seeds})", **kw)
     if len(curves) > 1:
         ax.fill_between(grid, np.nanmin(c, axis=0), np.nanmax(c, axis=0), color=line.get_color(), alpha=0.2, lw=0)
 
