@@ -117,34 +117,31 @@ def fig02(views, out):
     save(fig, out, "fig02_rg_eta_vs_time.png")
 
 
-def fig03(views, out):
-    f = views.get("fig02_03")
-    if not f:
-        return
+def steady_against_G(groups, by, label_of, title, out, name):
+    """Steady <R_g>/R_p and eta_r against G, one line per value of `by` (Figs. 3 and 4)."""
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for k, (gamma, sub) in enumerate(by_value(f, "gamma")):
-        lab = f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$ ({seeds_label(sub)})"
+    for k, (v, sub) in enumerate(by_value(groups, by)):
+        lab = f"{label_of(v)} ({seeds_label(sub)})"
         errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", lab, color=f"C{k}")
         viscosity(ax[1], sub, lab, f"C{k}")
     against_G(ax[0], "steady ⟨R_g⟩ / R_p")
     against_G(ax[1], VISCOSITY_LABEL)
-    fig.suptitle(f"Fig. 3: R_p = 400 nm, φ = 0.09, ψ = 0 ({STUDY})", fontsize=9)
-    save(fig, out, "fig03_steady_rg_eta_vs_G_gamma.png")
+    fig.suptitle(f"{title} ({STUDY})", fontsize=9)
+    save(fig, out, name)
+
+
+def fig03(views, out):
+    f = views.get("fig02_03")
+    if f:
+        steady_against_G(f, "gamma", lambda gamma: f"γ = {gamma * 1e3:g} mJ m$^{{-2}}$",
+                         "Fig. 3: R_p = 400 nm, φ = 0.09, ψ = 0", out, "fig03_steady_rg_eta_vs_G_gamma.png")
 
 
 def fig04(views, out):
     f = views.get("fig04")
-    if not f or len({g["runs"][0]["Rp"] for g in f.values()}) < 2:
-        return
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for k, (Rp, sub) in enumerate(by_value(f, "Rp")):
-        lab = f"R_p = {Rp * 1e9:.0f} nm ({seeds_label(sub)})"
-        errorbar(ax[0], sub, lambda r: r["G"], "Rg_over_Rp", lab, color=f"C{k}")
-        viscosity(ax[1], sub, lab, f"C{k}")
-    against_G(ax[0], "steady ⟨R_g⟩ / R_p")
-    against_G(ax[1], VISCOSITY_LABEL)
-    fig.suptitle(f"Fig. 4: γ = 0.1 mJ m$^{{-2}}$, φ = 0.09, ψ = 0 ({STUDY})", fontsize=9)
-    save(fig, out, "fig04_steady_rg_vs_G_Rp.png")
+    if f and len({g["runs"][0]["Rp"] for g in f.values()}) > 1:
+        steady_against_G(f, "Rp", lambda Rp: f"R_p = {Rp * 1e9:.0f} nm",
+                         "Fig. 4: γ = 0.1 mJ m$^{-2}$, φ = 0.09, ψ = 0", out, "fig04_steady_rg_vs_G_Rp.png")
 
 
 def fig05(views, out):

@@ -210,12 +210,6 @@ def slope_fit(points):
     return {"slope": float(coef[0]), "ci95": [float(coef[0] - t * se), float(coef[0] + t * se)], "points": len(pts)}
 
 
-def save(fig, out, name):
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, name), dpi=120)
-    plt.close(fig)
-
-
 def figure_views(sweeps):
     """What each figure draws: its own sweep, and the points other sweeps run
     for the same scenes (docs in the sweep files): Fig. 7's psi = 0 row is
@@ -245,7 +239,7 @@ def figures(out, sweeps, variants, accurate):
         fig.suptitle("numerics: the study's fast (100 fluid steps per shear time; implicit tolerance 1e-2 and 1e-1),"
                      " fast_fluid25 and fast_dt2e-9 against accurate"
                      " (N = 5000, G = 1e6, R_p = 125 nm)", fontsize=10)
-        save(fig, out, "numerics_fast_vs_accurate.png")
+        paper_figures.save(fig, out, "numerics_fast_vs_accurate.png")
     fs = sweeps.get("finite_size", {}) | sweeps.get("finite_size_large", {})
     if fs:
         fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -256,7 +250,7 @@ def figures(out, sweeps, variants, accurate):
         ax.set_ylabel("⟨R_g⟩ / R_p")
         ax.legend(fontsize=7)
         ax.set_title("finite size: the base case at G = 1e5")
-        save(fig, out, "finite_size_rg.png")
+        paper_figures.save(fig, out, "finite_size_rg.png")
 
 
 def table(name, groups):
